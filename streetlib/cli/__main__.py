@@ -1,0 +1,5 @@
+import sys
+
+from streetlib.cli import main
+
+sys.exit(main())

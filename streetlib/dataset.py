@@ -1,0 +1,570 @@
+"""A dataset on disk: aligned, georeferenced tiles plus a manifest; and a torch
+``Dataset`` over it.
+
+Layout of a dataset directory::
+
+    manifest.json                 written last, atomically: its presence means "complete"
+    tiles/<tile id>/streets.tif   uint8, 255 street / 0 background
+    tiles/<tile id>/landuse.tif   uint8 codes of streetlib.legend
+    tiles/<tile id>/population.tif float32 persons per km²
+    tiles/<tile id>/elevation.tif float32 metres
+
+Every GeoTIFF carries its tile's CRS and affine transform, so a tile opens in
+QGIS where it belongs. The manifest records, per tile, its id, area, CRS,
+transform, bounds, split and flags, and per dataset the recipe, the sources
+with their SHA-256 and how population and elevation were obtained.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import shutil
+import warnings
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+import geopandas as gpd
+import numpy as np
+import rasterio
+import shapely
+from rasterio.transform import Affine
+from tqdm.auto import tqdm
+
+from streetlib import __version__
+from streetlib.config import Recipe
+from streetlib.errors import StreetlibError
+from streetlib.rasterize import (
+    population_proxy,
+    rasterize_density,
+    rasterize_land_use,
+    rasterize_streets,
+)
+from streetlib.sources import landuse as landuse_source
+from streetlib.sources.elevation import elevation_on_grid
+from streetlib.sources.osm import read_streets
+from streetlib.sources.population import read_census, read_residential_buildings
+from streetlib.tiles import Tile, local_crs, make_tiles, project_bounds
+
+MANIFEST = "manifest.json"
+FORMAT = "streetlib-dataset/1"
+BANDS = {"streets": "uint8", "landuse": "uint8", "population": "float32", "elevation": "float32"}
+POPULATION_PROXY = "proxy:residential_floor_area"
+
+
+@dataclasses.dataclass
+class AreaSources:
+    """Everything read for one area, projected to its tile CRS."""
+
+    name: str
+    crs: str
+    bounds: tuple[float, float, float, float]
+    streets: gpd.GeoDataFrame
+    land_use: gpd.GeoDataFrame
+    coastline: list[shapely.LineString]
+    census: gpd.GeoDataFrame | None
+    buildings: gpd.GeoDataFrame | None
+    dem_paths: tuple[str, ...]
+    flags: dict[str, str]
+
+
+# --------------------------------------------------------------------------- build
+
+
+def build_dataset(recipe: Recipe, out_dir: str | Path, *, progress: bool = True) -> dict[str, Any]:
+    """Build the dataset of ``recipe`` into ``out_dir``.
+
+    The manifest is removed first and written last (temporary name, then
+    rename), so an interrupted build never looks complete; tile files are
+    written the same way.
+
+    Returns
+    -------
+    dict, the manifest (also at ``out_dir/manifest.json``).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / MANIFEST).unlink(missing_ok=True)
+    if (out / "tiles").exists():
+        shutil.rmtree(out / "tiles")
+    records: list[dict[str, Any]] = []
+    areas: list[dict[str, Any]] = []
+    sources: list[dict[str, str]] = []
+    for area in recipe.areas:
+        context = read_area(recipe, area)
+        areas.append({"name": area.name, "crs": context.crs, "bounds": list(context.bounds), "flags": context.flags})
+        sources.extend(_source_hashes(area))
+        tiles = make_tiles(
+            area.name,
+            context.bounds,
+            context.crs,
+            tile_size_px=recipe.tile_size_px,
+            resolution_m=recipe.resolution_m,
+            stride_px=recipe.stride,
+        )
+        for tile in tqdm(tiles, desc=f"tiles {area.name}", unit="tile", disable=not progress):
+            record = build_tile(recipe, context, tile, out)
+            if record is not None:
+                records.append(record)
+    if not records:
+        raise StreetlibError(
+            f"recipe {recipe.source_path or recipe.name} produced no tiles: the areas are smaller than one tile "
+            f"({recipe.tile_extent_m:.0f} m) or every tile fell below min_street_fraction/min_population_density"
+        )
+    splits = spatial_split(
+        [r["bounds"] for r in records],
+        [r["area"] for r in records],
+        test_fraction=recipe.split.test_fraction,
+        block_size_m=recipe.split.block_size_m or 4 * recipe.tile_extent_m,
+        method=recipe.split.method,
+        seed=recipe.split.seed,
+    )
+    for record, split in zip(records, splits):
+        record["split"] = split
+    manifest = {
+        "format": FORMAT,
+        "streetlib_version": __version__,
+        "recipe": _recipe_dict(recipe),
+        "tile_size_px": recipe.tile_size_px,
+        "resolution_m": recipe.resolution_m,
+        "areas": areas,
+        "sources": sources,
+        "tiles": records,
+        "summary": summarize(records),
+    }
+    write_json_atomic(out / MANIFEST, manifest)
+    return manifest
+
+
+def read_area(recipe: Recipe, area) -> AreaSources:
+    """Read and project every source of one recipe area."""
+    if area.osm is None and area.bbox is None and area.place is None:
+        raise StreetlibError(f"area {area.name}: needs 'osm', 'place' or 'bbox'")
+    osm = dict(path=area.osm, place=area.place, bbox=area.bbox)
+    streets = read_streets(**osm, highway_types=recipe.highway_types)
+    if streets.empty:
+        raise StreetlibError(
+            f"area {area.name}: no streets of types {', '.join(recipe.highway_types)} in {area.osm or area.place or area.bbox}"
+        )
+    bbox = area.bbox or tuple(float(v) for v in streets.total_bounds)
+    crs = local_crs(bbox, recipe.crs)
+    bounds = project_bounds(bbox, crs)
+    land_use = landuse_source.read_land_use(**osm).to_crs(crs)
+    coastline = list(landuse_source.read_coastline(**osm).to_crs(crs).geometry)
+    flags: dict[str, str] = {}
+    census = buildings = None
+    if area.population is not None:
+        census = read_census(area.population.path, area.population.persons_column, layer=area.population.layer)
+        census = census.to_crs(crs)
+        flags["population"] = "census"
+    else:
+        buildings = read_residential_buildings(**osm).to_crs(crs)
+        flags["population"] = POPULATION_PROXY
+    if area.elevation is not None:
+        dem_paths = area.elevation.paths
+        flags["elevation"] = "dem"
+    else:
+        dem_paths = ()
+        flags["elevation"] = "missing"
+        warnings.warn(
+            f"area {area.name}: no DEM in the recipe; elevation is a constant 0 band (flagged 'missing' in the manifest)",
+            stacklevel=2,
+        )
+    return AreaSources(
+        name=area.name,
+        crs=crs,
+        bounds=bounds,
+        streets=streets.to_crs(crs),
+        land_use=land_use,
+        coastline=coastline,
+        census=census,
+        buildings=buildings,
+        dem_paths=dem_paths,
+        flags=flags,
+    )
+
+
+def rasterize_tile(recipe: Recipe, context: AreaSources, tile: Tile) -> dict[str, np.ndarray]:
+    """The four aligned bands of one tile, per the DESIGN raster conventions."""
+    box = shapely.box(*tile.bounds)
+    grow = box.buffer(recipe.street_width_px * recipe.resolution_m, join_style="mitre")
+    streets = _clip(context.streets, grow)
+    land_use_polygons = _clip(context.land_use, box)
+    bands = {
+        "streets": rasterize_streets(streets.geometry, tile.transform, tile.shape, width_px=recipe.street_width_px),
+        "landuse": rasterize_land_use(
+            land_use_polygons, tile.transform, tile.shape, sea=landuse_source.sea_polygons(context.coastline, box)
+        ),
+    }
+    if context.census is not None:
+        bands["population"] = rasterize_density(_clip(context.census, box), tile.transform, tile.shape)
+    else:
+        bands["population"] = population_proxy(
+            _clip(context.buildings, box.buffer(500)),
+            bands["landuse"],
+            tile.transform,
+            floor_area_per_person_m2=recipe.floor_area_per_person_m2,
+        )
+    if context.dem_paths:
+        elevation = elevation_on_grid(context.dem_paths, tile.transform, tile.shape, tile.crs)
+        gaps = np.isnan(elevation)
+        if gaps.all():
+            elevation[:] = 0.0
+        elif gaps.any():
+            elevation[gaps] = float(np.nanmean(elevation))
+        bands["elevation"] = elevation
+    else:
+        bands["elevation"] = np.zeros(tile.shape, dtype=np.float32)
+    return bands
+
+
+def build_tile(recipe: Recipe, context: AreaSources, tile: Tile, out: Path) -> dict[str, Any] | None:
+    """Rasterize one tile and write its GeoTIFFs; ``None`` when filters skip it."""
+    bands = rasterize_tile(recipe, context, tile)
+    street_fraction = float((bands["streets"] > 0).mean())
+    mean_density = float(bands["population"].mean())
+    if street_fraction < recipe.min_street_fraction or mean_density < recipe.min_population_density:
+        return None
+    flags = [f"{key}:{value}" for key, value in context.flags.items() if value != "census" and value != "dem"]
+    if context.dem_paths and np.ptp(bands["elevation"]) == 0:
+        flags.append("elevation:no_coverage")
+    files = {}
+    for band, array in bands.items():
+        relative = f"tiles/{tile.id}/{band}.tif"
+        write_geotiff(out / relative, array.astype(BANDS[band]), tile.transform, tile.crs)
+        files[band] = relative
+    return {
+        "id": tile.id,
+        "area": tile.area,
+        "crs": tile.crs,
+        "transform": list(tile.transform)[:6],
+        "bounds": list(tile.bounds),
+        "size_px": tile.size_px,
+        "street_fraction": round(street_fraction, 6),
+        "mean_population_density": round(mean_density, 3),
+        "flags": flags,
+        "files": files,
+    }
+
+
+def _clip(frame: gpd.GeoDataFrame | None, box: shapely.Geometry) -> gpd.GeoDataFrame:
+    if frame is None or frame.empty:
+        return frame
+    return frame.iloc[frame.sindex.query(box, predicate="intersects")]
+
+
+# --------------------------------------------------------------------------- split
+
+
+def spatial_split(
+    bounds: Sequence[Sequence[float]],
+    areas: Sequence[str],
+    *,
+    test_fraction: float = 0.3,
+    block_size_m: float,
+    method: str = "blocks",
+    seed: int = 0,
+) -> list[str]:
+    """Assign tiles to ``train``, ``test`` or ``buffer``, blocked in space.
+
+    ``method="blocks"``: tiles are grouped by the square block (side
+    ``block_size_m``) of their area that holds their centre; blocks, shuffled
+    with ``seed``, go to test until ``test_fraction`` of the tiles is reached.
+    Good for large regions: the test set samples the whole region.
+
+    ``method="strips"``: in each area, the tiles at one end of its longer axis
+    (which end is drawn with ``seed``) go to test, ``test_fraction`` of the
+    area's tile positions. For areas only a few tiles across, where blocks
+    would leave almost nothing after the buffer rule, one straight border
+    loses the fewest tiles.
+
+    Either way a train tile that overlaps a test tile becomes ``buffer`` (used
+    by neither), so no pixel of ground is seen by both splits; tiles that
+    merely share an edge share no pixel.
+
+    Parameters
+    ----------
+    bounds : per tile (minx, miny, maxx, maxy), metres in the tile's CRS
+    areas : per tile, its area name (tiles of different areas never overlap)
+
+    Returns
+    -------
+    list of str, one split per tile, in input order.
+    """
+    boxes = np.asarray(bounds, dtype=float).reshape(-1, 4)
+    rng = np.random.default_rng(seed)
+    if method == "blocks":
+        test = _block_test_set(boxes, areas, test_fraction, block_size_m, rng)
+    elif method == "strips":
+        test = _strip_test_set(boxes, areas, test_fraction, rng)
+    else:
+        raise StreetlibError(f"split method must be 'blocks' or 'strips', got {method!r}")
+    splits = ["test" if i in test else "train" for i in range(len(boxes))]
+    for i in range(len(boxes)):
+        if splits[i] == "train" and any(
+            areas[i] == areas[j] and _boxes_overlap(boxes[i], boxes[j]) for j in test
+        ):
+            splits[i] = "buffer"
+    return splits
+
+
+def _block_test_set(boxes, areas, test_fraction, block_size_m, rng) -> set[int]:
+    centres = (boxes[:, :2] + boxes[:, 2:]) / 2
+    keys = [(area, int(cx // block_size_m), int(cy // block_size_m)) for area, (cx, cy) in zip(areas, centres)]
+    blocks = sorted(set(keys))
+    chosen: set = set()
+    n_test = 0
+    for index in rng.permutation(len(blocks)):
+        if n_test >= test_fraction * len(keys):
+            break
+        chosen.add(blocks[index])
+        n_test += keys.count(blocks[index])
+    return {i for i, key in enumerate(keys) if key in chosen}
+
+
+def _strip_test_set(boxes, areas, test_fraction, rng) -> set[int]:
+    test: set[int] = set()
+    for area in sorted(set(areas)):
+        members = np.array([i for i, a in enumerate(areas) if a == area])
+        extent = boxes[members, 2:].max(axis=0) - boxes[members, :2].min(axis=0)
+        axis = int(np.argmax(extent))  # 0: x (west-east), 1: y (south-north)
+        positions = np.unique(boxes[members, axis])
+        if rng.random() < 0.5:
+            positions = positions[::-1]
+        n_test = max(1, int(round(test_fraction * len(positions))))
+        chosen = set(positions[len(positions) - n_test :].tolist())
+        test.update(int(i) for i in members if boxes[i, axis] in chosen)
+    return test
+
+
+def _boxes_overlap(a: np.ndarray, b: np.ndarray) -> bool:
+    """True when two boxes share interior (tiles that only touch share no pixel)."""
+    return bool(a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3])
+
+
+# --------------------------------------------------------------------------- read
+
+
+@dataclasses.dataclass(frozen=True)
+class TileArrays:
+    """One tile read back: its four bands and georeference."""
+
+    id: str
+    streets: np.ndarray  # uint8 (H, W), 255 street
+    landuse: np.ndarray  # uint8 (H, W), codes
+    population: np.ndarray  # float32 (H, W), persons/km²
+    elevation: np.ndarray  # float32 (H, W), metres
+    transform: Affine
+    crs: str
+
+
+def load_manifest(root: str | Path) -> dict[str, Any]:
+    """Read ``root/manifest.json``; a directory without one is not a (complete) dataset."""
+    path = Path(root) / MANIFEST
+    if not path.is_file():
+        raise StreetlibError(
+            f"{root} is not a complete streetlib dataset (no {MANIFEST}); build it with `streetlib data build RECIPE --out {root}`"
+        )
+    try:
+        manifest = json.loads(path.read_text())
+    except json.JSONDecodeError as error:
+        raise StreetlibError(f"{path} is not valid JSON ({error}); rebuild the dataset") from None
+    if manifest.get("format") != FORMAT:
+        raise StreetlibError(f"{path}: unknown dataset format {manifest.get('format')!r}, expected {FORMAT!r}")
+    return manifest
+
+
+def read_tile(root: str | Path, tile_id: str, manifest: dict[str, Any] | None = None) -> TileArrays:
+    """Read the four bands of one tile."""
+    manifest = manifest or load_manifest(root)
+    record = next((t for t in manifest["tiles"] if t["id"] == tile_id), None)
+    if record is None:
+        raise StreetlibError(f"no tile {tile_id!r} in {root}")
+    arrays = {}
+    for band in BANDS:
+        with rasterio.open(Path(root) / record["files"][band]) as src:
+            arrays[band] = src.read(1)
+            transform, crs = src.transform, src.crs.to_string()
+    return TileArrays(id=tile_id, transform=transform, crs=crs, **arrays)
+
+
+def tile_ids(manifest: dict[str, Any], split: str | None = None) -> list[str]:
+    """Tile ids of a split (``train``, ``test``, ``buffer``) or of all tiles."""
+    return [t["id"] for t in manifest["tiles"] if split in (None, "all") or t["split"] == split]
+
+
+def summarize(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    splits = [r.get("split") for r in records]
+    return {
+        "tiles": len(records),
+        "train": splits.count("train"),
+        "test": splits.count("test"),
+        "buffer": splits.count("buffer"),
+        "street_fraction": round(float(np.mean([r["street_fraction"] for r in records])), 4) if records else 0.0,
+        "flags": sorted({flag for r in records for flag in r["flags"]}),
+    }
+
+
+# --------------------------------------------------------------------------- torch
+
+
+class TileDataset:
+    """A torch ``Dataset`` of tiles of one split.
+
+    Each item is a dict of tensors: ``streets`` (uint8, H x W, 255 street),
+    ``landuse`` (uint8 codes), ``population`` (float32 persons/km²),
+    ``elevation`` (float32 metres), and ``tile_id`` (str). Conversion to
+    network inputs is :func:`streetlib.encoding` 's job, not this class's.
+
+    With ``augment=True`` each item is flipped and rotated by a multiple of 90
+    degrees (the same for every band), drawn from torch's RNG, so a seeded
+    ``DataLoader`` gives the same augmentations.
+
+    Parameters
+    ----------
+    root : dataset directory
+    split : "train", "test", "buffer" or "all"
+    augment : random flips and 90-degree rotations
+    cache : keep tiles in memory after the first read
+    """
+
+    def __init__(self, root: str | Path, split: str = "train", *, augment: bool = False, cache: bool = True):
+        self.root = Path(root)
+        self.manifest = load_manifest(root)
+        self.ids = tile_ids(self.manifest, split)
+        if not self.ids:
+            raise StreetlibError(f"dataset {root} has no tiles in split {split!r}")
+        self.split = split
+        self.augment = augment
+        self._cache: dict[int, TileArrays] | None = {} if cache else None
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def __getitem__(self, index: int) -> dict[str, Any]:
+        import torch
+
+        tile = self._cache.get(index) if self._cache is not None else None
+        if tile is None:
+            tile = read_tile(self.root, self.ids[index], self.manifest)
+            if self._cache is not None:
+                self._cache[index] = tile
+        bands = {band: getattr(tile, band) for band in BANDS}
+        if self.augment:
+            k = int(torch.randint(0, 4, ()).item())
+            flip = bool(torch.randint(0, 2, ()).item())
+            bands = {band: augment_array(a, k=k, flip=flip) for band, a in bands.items()}
+        item: dict[str, Any] = {band: torch.from_numpy(np.ascontiguousarray(a)) for band, a in bands.items()}
+        item["tile_id"] = tile.id
+        return item
+
+
+def augment_array(array: np.ndarray, *, k: int, flip: bool) -> np.ndarray:
+    """Rotate a (H, W) array by ``k`` x 90 degrees, then optionally mirror it left-right (new array)."""
+    out = np.rot90(array, k)
+    return np.ascontiguousarray(out[:, ::-1] if flip else out)
+
+
+# --------------------------------------------------------------------------- io
+
+
+def write_geotiff(path: Path, array: np.ndarray, transform: Affine, crs: str) -> None:
+    """Write a single-band GeoTIFF atomically (deflate-compressed, tiled when large)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    profile = dict(
+        driver="GTiff",
+        height=array.shape[0],
+        width=array.shape[1],
+        count=1,
+        dtype=array.dtype.name,
+        crs=crs,
+        transform=transform,
+        compress="deflate",
+    )
+    with rasterio.open(tmp, "w", **profile) as dst:
+        dst.write(array, 1)
+    os.replace(tmp, path)
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=False) + "\n")
+    os.replace(tmp, path)
+
+
+def sha256_file(path: str | Path, chunk_bytes: int = 1 << 20) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for chunk in iter(lambda: handle.read(chunk_bytes), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def _source_hashes(area) -> list[dict[str, str]]:
+    paths: list[tuple[str, str]] = []
+    if area.osm:
+        paths.append(("osm", area.osm))
+    if area.population:
+        paths.append(("population", area.population.path))
+    if area.elevation:
+        paths.extend(("elevation", p) for p in area.elevation.paths)
+    return [{"area": area.name, "kind": kind, "path": path, "sha256": sha256_file(path)} for kind, path in paths]
+
+
+def _recipe_dict(recipe: Recipe) -> dict[str, Any]:
+    return json.loads(json.dumps(dataclasses.asdict(recipe)))
+
+
+def iter_tiles(root: str | Path, split: str | None = None) -> Iterable[TileArrays]:
+    """Read every tile of a split, in manifest order."""
+    manifest = load_manifest(root)
+    for tile_id in tile_ids(manifest, split):
+        yield read_tile(root, tile_id, manifest)
+
+
+def save_tiles(
+    out_dir: str | Path, tiles: Sequence[TileArrays], splits: Sequence[str], *, name: str = "custom"
+) -> dict[str, Any]:
+    """Write arrays as a dataset (GeoTIFFs + manifest), e.g. hand-made conditions or test fixtures.
+
+    Every tile must be square and share one size and resolution. The manifest
+    is written last, atomically, as in :func:`build_dataset`.
+
+    Returns
+    -------
+    dict, the manifest.
+    """
+    out = Path(out_dir)
+    (out / MANIFEST).unlink(missing_ok=True)
+    if not tiles:
+        raise StreetlibError("save_tiles needs at least one tile")
+    size_px = tiles[0].streets.shape[0]
+    records = []
+    for tile, split in zip(tiles, splits, strict=True):
+        files = {}
+        for band in BANDS:
+            array = np.asarray(getattr(tile, band))
+            if array.shape != (size_px, size_px):
+                raise StreetlibError(f"tile {tile.id}: band {band} has shape {array.shape}, expected {(size_px, size_px)}")
+            relative = f"tiles/{tile.id}/{band}.tif"
+            write_geotiff(out / relative, array.astype(BANDS[band]), tile.transform, tile.crs)
+            files[band] = relative
+        west, north, res = tile.transform.c, tile.transform.f, tile.transform.a
+        records.append({
+            "id": tile.id, "area": name, "crs": tile.crs, "transform": list(tile.transform)[:6],
+            "bounds": [west, north - size_px * res, west + size_px * res, north], "size_px": size_px,
+            "street_fraction": round(float((tile.streets > 0).mean()), 6),
+            "mean_population_density": round(float(np.mean(tile.population)), 3),
+            "flags": [], "files": files, "split": split,
+        })
+    manifest = {
+        "format": FORMAT, "streetlib_version": __version__, "recipe": None,
+        "tile_size_px": size_px, "resolution_m": float(tiles[0].transform.a),
+        "areas": [{"name": name, "crs": tiles[0].crs, "bounds": None, "flags": {}}],
+        "sources": [], "tiles": records, "summary": summarize(records),
+    }
+    write_json_atomic(out / MANIFEST, manifest)
+    return manifest

@@ -1,0 +1,96 @@
+"""Figures; every function returns a matplotlib Figure and `save_figure(fig, path)` writes PNG and PDF."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use(os.environ.get("MPLBACKEND", "Agg"))
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+from streetlib import legend  # noqa: E402
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: int = 150) -> list[Path]:
+    """Write ``fig`` as PNG and PDF (same stem), each atomically; returns both paths."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    written = []
+    for suffix in (".png", ".pdf"):
+        target = path.with_suffix(suffix)
+        tmp = target.with_name(f".{target.stem}.tmp{suffix}")
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+        os.replace(tmp, target)
+        written.append(target)
+    return written
+
+
+def land_use_legend_handles(codes: np.ndarray | None = None) -> list[Patch]:
+    """Legend patches for the land-use codes present in ``codes`` (all codes by default)."""
+    present = sorted(legend.LAND_USE) if codes is None else sorted(int(c) for c in np.unique(codes))
+    return [
+        Patch(facecolor=legend.LAND_USE_COLOURS[c], edgecolor="0.4", label=legend.LAND_USE[c])
+        for c in present
+        if c in legend.LAND_USE
+    ]
+
+
+def streets_over_land_use(streets: np.ndarray, landuse: np.ndarray) -> np.ndarray:
+    """RGB image of a layout as the paper draws it: black streets over land-use colours.
+
+    Parameters
+    ----------
+    streets : uint8 (H, W), 255 street (values > 127 count as street)
+    landuse : uint8 (H, W) land-use codes
+
+    Returns
+    -------
+    float32 (H, W, 3) in [0, 1]
+    """
+    rgb = legend.land_use_rgb(landuse).copy()
+    rgb[np.asarray(streets) > 127] = 0.0
+    return rgb
+
+
+def plot_tiles(dataset: str | Path, *, n: int = 4, split: str = "all", tile_ids: list[str] | None = None) -> Figure:
+    """A row per tile: streets over land-use colours, population density, elevation.
+
+    Tiles are spread evenly over the manifest (or given by ``tile_ids``).
+    """
+    from streetlib.dataset import load_manifest, read_tile
+    from streetlib.dataset import tile_ids as ids_of
+
+    manifest = load_manifest(dataset)
+    if tile_ids is None:
+        available = ids_of(manifest, split)
+        picks = np.linspace(0, len(available) - 1, num=min(n, len(available))).round().astype(int)
+        tile_ids = [available[i] for i in dict.fromkeys(picks)]
+    flags = {t["id"]: t["flags"] for t in manifest["tiles"]}
+    splits = {t["id"]: t["split"] for t in manifest["tiles"]}
+    fig, axes = plt.subplots(len(tile_ids), 3, figsize=(10, 3.3 * len(tile_ids)), squeeze=False)
+    extent_m = manifest["tile_size_px"] * manifest["resolution_m"]
+    for row, tile_id in zip(axes, tile_ids):
+        tile = read_tile(dataset, tile_id, manifest)
+        extent = (0, extent_m, 0, extent_m)
+        row[0].imshow(streets_over_land_use(tile.streets, tile.landuse), extent=extent, interpolation="nearest")
+        row[0].set_title(f"{tile_id} ({splits[tile_id]})\nstreets over land use", fontsize=9)
+        image = row[1].imshow(tile.population, cmap="magma", extent=extent)
+        fig.colorbar(image, ax=row[1], fraction=0.046, label="persons / km²")
+        proxy = any(f.startswith("population:proxy") for f in flags[tile_id])
+        row[1].set_title("population density" + (" (floor-area proxy)" if proxy else ""), fontsize=9)
+        image = row[2].imshow(tile.elevation, cmap="terrain", extent=extent)
+        fig.colorbar(image, ax=row[2], fraction=0.046, label="m")
+        missing = any(f == "elevation:missing" for f in flags[tile_id])
+        row[2].set_title("elevation" + (" (missing: constant)" if missing else ""), fontsize=9)
+        for ax in row:
+            ax.set_xlabel("x (m)", fontsize=8)
+            ax.tick_params(labelsize=7)
+    fig.legend(handles=land_use_legend_handles(), loc="lower center", ncol=5, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return fig

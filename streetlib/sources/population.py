@@ -1,0 +1,86 @@
+"""Population density: census polygons with person counts, or a documented proxy.
+
+With census polygons (ABS Mesh Blocks, any OGR-readable file), density is the
+person count divided by the polygon's area, in persons per km². Without them
+the proxy is residential floor area: residential buildings' footprint times
+their number of levels, divided by an assumed floor area per person, smoothed
+over the neighbourhood. The proxy is recorded as such in the dataset manifest.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import geopandas as gpd
+import numpy as np
+import pandas as pd
+
+from streetlib.errors import StreetlibError
+from streetlib.sources.osm import BBox, read_features
+
+#: building values that are homes; ``building=yes`` counts where land use is residential
+RESIDENTIAL_BUILDINGS = (
+    "residential", "apartments", "house", "detached", "semidetached_house", "terrace",
+    "dormitory", "bungalow", "semi", "flats",
+)
+
+
+def read_census(path: str, persons_column: str, *, layer: str | None = None) -> gpd.GeoDataFrame:
+    """Census polygons with their population density.
+
+    Parameters
+    ----------
+    path : vector file (GeoPackage, Shapefile, GeoJSON, zip)
+    persons_column : column with the person count of each polygon
+    layer : layer name for multi-layer files
+
+    Returns
+    -------
+    GeoDataFrame in the file's CRS with columns ``persons``, ``density_per_km2``
+    (persons / polygon area in km², computed in the polygon's local UTM zone) and ``geometry``.
+    """
+    try:
+        frame = gpd.read_file(path, layer=layer)
+    except Exception as error:
+        raise StreetlibError(f"cannot read census polygons {path}: {error}") from None
+    if persons_column not in frame.columns:
+        raise StreetlibError(
+            f"census file {path} has no column {persons_column!r} (columns: {', '.join(map(str, frame.columns))})"
+        )
+    if frame.crs is None:
+        raise StreetlibError(f"census file {path} has no CRS; save it with one (e.g. EPSG:7844 for ABS data)")
+    persons = pd.to_numeric(frame[persons_column], errors="coerce").fillna(0.0).to_numpy(dtype=float)
+    area_km2 = frame.geometry.to_crs(frame.estimate_utm_crs()).area.to_numpy() / 1e6
+    with np.errstate(divide="ignore", invalid="ignore"):
+        density = np.where(area_km2 > 0, persons / area_km2, 0.0)
+    return gpd.GeoDataFrame(
+        {"persons": persons, "density_per_km2": density}, geometry=frame.geometry.values, crs=frame.crs
+    )
+
+
+def read_residential_buildings(
+    *, path: str | None = None, place: str | None = None, bbox: BBox | None = None
+) -> gpd.GeoDataFrame:
+    """Building footprints with their number of levels, for the population proxy.
+
+    Returns
+    -------
+    GeoDataFrame in EPSG:4326 with columns ``levels`` (float, ``building:levels``
+    where tagged, else 1), ``residential`` (bool: a home by its building tag;
+    ``building=yes`` is decided later against the land-use raster) and ``geometry``.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        features = read_features(path=path, place=place, bbox=bbox, tags={"building": True, "building:levels": True})
+    features = features[features["building"].notna() & features.geom_type.isin(["Polygon", "MultiPolygon"])]
+    levels = pd.to_numeric(features["building:levels"].astype("string").str.extract(r"(\d+\.?\d*)")[0], errors="coerce")
+    kind = features["building"].astype("string")
+    return gpd.GeoDataFrame(
+        {
+            "levels": levels.fillna(1.0).clip(1.0, 80.0).to_numpy(dtype=float),
+            "residential": kind.isin(RESIDENTIAL_BUILDINGS).fillna(False).to_numpy(dtype=bool),
+            "generic": (kind == "yes").fillna(False).to_numpy(dtype=bool),
+        },
+        geometry=features.geometry.values,
+        crs="EPSG:4326",
+    )
