@@ -94,3 +94,76 @@ def plot_tiles(dataset: str | Path, *, n: int = 4, split: str = "all", tile_ids:
     fig.legend(handles=land_use_legend_handles(), loc="lower center", ncol=5, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     return fig
+
+
+#: the paper's colours in its statistical comparison figure
+REAL_COLOUR = "tab:orange"
+SYNTHESIZED_COLOUR = "tab:blue"
+
+
+def plot_metric_distributions(
+    real: "pd.DataFrame | Iterable[Mapping[str, float]]",
+    synthesized: "pd.DataFrame | Iterable[Mapping[str, float]]",
+    *,
+    metrics: "Sequence[str] | None" = None,
+    bins: int = 30,
+    labels: tuple[str, str] = ("real", "synthesized"),
+    ncols: int | None = None,
+) -> Figure:
+    """The paper's statistical comparison figure: one panel per metric, real vs synthesized.
+
+    Source: paper "Statistical Evaluation", figure "Comparison between the
+    street layouts output from the proposed method (blue) and the real-world
+    ones (orange)". Each panel overlays the two normalised histograms (shared
+    bins over both sets) with their means as dashed lines.
+
+    Parameters
+    ----------
+    real, synthesized : DataFrame or iterable of dicts
+        One row per layout, e.g. from :func:`streetlib.metrics.layout_metrics`.
+    metrics : sequence of str, optional
+        Columns to draw (default :data:`streetlib.metrics.PAPER_METRICS`).
+    bins : int
+        Histogram bins per panel.
+    labels : (str, str)
+        Legend entries for the real and the synthesized set.
+    ncols : int, optional
+        Panels per row (default: all in one row up to 5).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Axis labels carry the units of :data:`streetlib.metrics.METRIC_LABELS`;
+        a panel with no finite value says so instead of drawing.
+    """
+    from streetlib.metrics import METRIC_LABELS, PAPER_METRICS, metric_table
+
+    metrics = list(PAPER_METRICS if metrics is None else metrics)
+    real_table, synth_table = metric_table(real), metric_table(synthesized)
+    ncols = ncols or min(len(metrics), 5) or 1
+    nrows = max(1, -(-len(metrics) // ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.8 * nrows), squeeze=False)
+    for ax in axes.ravel()[len(metrics):]:
+        ax.set_visible(False)
+    for ax, name in zip(axes.ravel(), metrics):
+        values = []
+        for table in (real_table, synth_table):
+            column = table[name] if name in table.columns else []
+            x = np.asarray(column, dtype=np.float64)
+            values.append(x[np.isfinite(x)])
+        finite = np.concatenate(values)
+        ax.set_xlabel(METRIC_LABELS.get(name, name))
+        if finite.size == 0:
+            ax.text(0.5, 0.5, "no finite values", ha="center", va="center", transform=ax.transAxes)
+            continue
+        lo, hi = finite.min(), finite.max()
+        edges = np.linspace(lo, hi if hi > lo else lo + 1.0, bins + 1)
+        for x, colour, label in zip(values, (REAL_COLOUR, SYNTHESIZED_COLOUR), labels):
+            if x.size == 0:
+                continue
+            ax.hist(x, bins=edges, density=True, alpha=0.5, color=colour, label=f"{label} (n={x.size})")
+            ax.axvline(x.mean(), color=colour, linestyle="--", linewidth=1)
+        ax.set_ylabel("density")
+    axes.ravel()[0].legend(fontsize="small", frameon=False)
+    fig.tight_layout()
+    return fig

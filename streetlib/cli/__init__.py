@@ -14,7 +14,7 @@ import sys
 from streetlib.errors import StreetlibError
 
 #: sub-command modules, in the order ``streetlib --help`` lists them
-COMMANDS = ("data",)
+COMMANDS = ("data", "stats")
 
 
 def build_parser() -> argparse.ArgumentParser:
