@@ -113,33 +113,33 @@ class Recipe:
     source_path: str = ""  # filled in by load_recipe: where the recipe came from
 
     def __post_init__(self) -> None:
-        where = f"recipe {self.source_path or self.name}"
+        # from_dict prefixes these messages with the file they came from
         if self.tile_size_px < 8 or self.tile_size_px % 8:
-            raise StreetlibError(f"{where}: tile_size_px must be a positive multiple of 8, got {self.tile_size_px}")
+            raise StreetlibError(f"tile_size_px must be a positive multiple of 8, got {self.tile_size_px}")
         if self.resolution_m <= 0:
-            raise StreetlibError(f"{where}: resolution_m must be positive, got {self.resolution_m}")
+            raise StreetlibError(f"resolution_m must be positive, got {self.resolution_m}")
         if self.stride_px is not None and not 0 < self.stride_px:
-            raise StreetlibError(f"{where}: stride_px must be positive, got {self.stride_px}")
+            raise StreetlibError(f"stride_px must be positive, got {self.stride_px}")
         if self.street_width_px < 1 or self.street_width_px % 2 == 0:
-            raise StreetlibError(f"{where}: street_width_px must be an odd positive number, got {self.street_width_px}")
+            raise StreetlibError(f"street_width_px must be an odd positive number, got {self.street_width_px}")
         if not 0.0 < self.split.test_fraction < 1.0:
-            raise StreetlibError(f"{where}: split.test_fraction must be in (0, 1), got {self.split.test_fraction}")
+            raise StreetlibError(f"split.test_fraction must be in (0, 1), got {self.split.test_fraction}")
         if not self.areas:
-            raise StreetlibError(f"{where}: 'areas' must list at least one area")
+            raise StreetlibError("'areas' must list at least one area")
         if self.crs not in ("utm", "web_mercator") and not self.crs.upper().startswith("EPSG:"):
-            raise StreetlibError(f"{where}: crs must be 'utm', 'web_mercator' or 'EPSG:<code>', got {self.crs!r}")
+            raise StreetlibError(f"crs must be 'utm', 'web_mercator' or 'EPSG:<code>', got {self.crs!r}")
         for i, area in enumerate(self.areas):
             if area.osm is None and area.place is None and area.bbox is None:
-                raise StreetlibError(f"{where}: areas[{i}] ({area.name}) needs 'osm', 'place' or 'bbox'")
+                raise StreetlibError(f"areas[{i}] ({area.name}) needs 'osm', 'place' or 'bbox'")
             if area.bbox is not None:
                 west, south, east, north = area.bbox
                 if not (-180 <= west < east <= 180 and -90 <= south < north <= 90):
                     raise StreetlibError(
-                        f"{where}: areas[{i}].bbox must be (west, south, east, north) in degrees, got {area.bbox}"
+                        f"areas[{i}].bbox must be (west, south, east, north) in degrees, got {area.bbox}"
                     )
         names = [area.name for area in self.areas]
         if len(set(names)) != len(names):
-            raise StreetlibError(f"{where}: area names must be unique, got {names}")
+            raise StreetlibError(f"area names must be unique, got {names}")
 
     @property
     def tile_extent_m(self) -> float:
@@ -240,7 +240,10 @@ def from_dict(cls: type[T], data: Any, *, where: str, key: str = "") -> T:
             values[name] = _coerce(hints[name], data[name], where=where, key=_join(key, name))
         elif field.default is dataclasses.MISSING and field.default_factory is dataclasses.MISSING:
             raise StreetlibError(f"{where}: missing required key '{_join(key, name)}'")
-    return cls(**values)
+    try:
+        return cls(**values)
+    except StreetlibError as error:
+        raise StreetlibError(f"{where}: {error}") from None
 
 
 def _coerce(hint: Any, value: Any, *, where: str, key: str) -> Any:
