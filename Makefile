@@ -6,17 +6,26 @@ VENV        := .venv
 BIN         := $(VENV)/bin
 STAMP       := $(VENV)/.installed
 RECIPE      ?= data_recipes/sample.yaml
-PROFILE     ?= configs/sample.yaml
+# a profile name (configs/NAME.yaml) or a path to a profile YAML
+PROFILE     ?= sample
+PROFILE_FILE := $(if $(filter %.yaml %.yml,$(PROFILE)),$(PROFILE),configs/$(PROFILE).yaml)
 RECIPE_NAME := $(basename $(notdir $(RECIPE)))
 DATA_DIR    ?= data/$(RECIPE_NAME)
 RUN_DIR     ?= runs/$(RECIPE_NAME)
 FIGURES     ?= figures
+DEVICE      ?= auto
+SEED        ?= 0
+# samples per condition set in 04-06 (the paper draws 1000 per case)
+SAMPLES     ?= 8
+NB_OUT      ?= outputs/notebooks
+REPORT      ?= outputs/report.html
+DOCS        ?= docs
 
 export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 
 .DEFAULT_GOAL := help
-.PHONY: help setup test reproduce data figures sync lint freeze clean
+.PHONY: help setup test reproduce data notebooks figures report docs sync lint freeze clean FORCE
 
 help:  ## list the targets
 	@grep -hE '^[a-z][a-zA-Z_-]*:.*## ' $(MAKEFILE_LIST) | \
@@ -39,14 +48,79 @@ $(DATA_DIR)/manifest.json: $(STAMP) $(RECIPE)
 
 data: $(DATA_DIR)/manifest.json  ## build the dataset of RECIPE (default: the offline sample) into data/NAME
 
-figures: $(DATA_DIR)/manifest.json  ## regenerate figures from existing outputs into figures/ (PNG + PDF)
-	$(BIN)/streetlib data show $(DATA_DIR) --out $(FIGURES)/dataset_tiles.png
+# ----------------------------------------------------------------- notebooks
+# Each executed notebook in $(NB_OUT)/ is the stamp of its stage: it appears only
+# when every cell ran (streetlib.notebook run writes it atomically; a failed run
+# leaves NAME.failed.ipynb and prints the failing cell and its error), and it is
+# remade when its notebook, its inputs or the package code it drives change.
+# $(NB_OUT)/.parameters holds the variables below; it is rewritten only when they
+# change, so switching RECIPE/PROFILE/... reruns the stages and nothing else does.
+NB_RUN     := $(BIN)/python -m streetlib.notebook run
+NB_PARAMS  := $(NB_OUT)/.parameters
+NB_CONFIG  := recipe=$(RECIPE) profile=$(PROFILE_FILE) data=$(DATA_DIR) run=$(RUN_DIR) figures=$(FIGURES) device=$(DEVICE) seed=$(SEED) samples=$(SAMPLES)
+NB_COMMON  := $(STAMP) $(NB_PARAMS) streetlib/notebook.py streetlib/plot.py streetlib/legend.py
+NB_MODEL   := $(PROFILE_FILE) $(wildcard streetlib/train.py streetlib/encoding.py streetlib/nn/*.py)
+NB_SYNTH   := $(wildcard streetlib/synthesize.py)
+NOTEBOOKS  := 01_dataset 02_autoencoder 03_cgan 04_extraction 05_statistics 06_visual
+EXECUTED   := $(NOTEBOOKS:%=$(NB_OUT)/%.ipynb)
+P_DATA     := -p recipe $(RECIPE) -p data_dir $(DATA_DIR) -p figures_dir $(FIGURES) -p seed $(SEED)
+P_MODEL    := $(P_DATA) -p profile $(PROFILE_FILE) -p run_dir $(RUN_DIR) -p device $(DEVICE)
+P_SAMPLES  := $(P_MODEL) -p n_samples $(SAMPLES)
 
-reproduce: data figures  ## the main job, offline on the bundled sample: dataset -> figures
-	@echo "reproduce: dataset in $(DATA_DIR), figures in $(FIGURES)/"
+$(NB_PARAMS): FORCE
+	@mkdir -p $(@D)
+	@echo '$(NB_CONFIG)' | cmp -s - $@ 2>/dev/null || echo '$(NB_CONFIG)' > $@
+
+$(NB_OUT)/01_dataset.ipynb: notebooks/01_dataset.ipynb $(DATA_DIR)/manifest.json $(NB_COMMON)
+	$(NB_RUN) $< $@ $(P_DATA)
+
+$(NB_OUT)/02_autoencoder.ipynb: notebooks/02_autoencoder.ipynb $(DATA_DIR)/manifest.json $(NB_COMMON) $(NB_MODEL)
+	$(NB_RUN) $< $@ $(P_MODEL)
+
+$(NB_OUT)/03_cgan.ipynb: notebooks/03_cgan.ipynb $(NB_OUT)/02_autoencoder.ipynb $(NB_COMMON) $(NB_MODEL) $(NB_SYNTH)
+	$(NB_RUN) $< $@ $(P_SAMPLES)
+
+$(NB_OUT)/04_extraction.ipynb: notebooks/04_extraction.ipynb $(NB_OUT)/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py)
+	$(NB_RUN) $< $@ $(P_SAMPLES)
+
+$(NB_OUT)/05_statistics.ipynb: notebooks/05_statistics.ipynb $(NB_OUT)/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/metrics.py streetlib/adherence.py)
+	$(NB_RUN) $< $@ $(P_SAMPLES)
+
+$(NB_OUT)/06_visual.ipynb: notebooks/06_visual.ipynb $(NB_OUT)/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py)
+	$(NB_RUN) $< $@ $(P_SAMPLES)
+
+# stage shortcuts: make 01_dataset ... make 06_visual
+.PHONY: $(NOTEBOOKS)
+$(NOTEBOOKS): %: $(NB_OUT)/%.ipynb
+
+notebooks: $(EXECUTED)  ## run the six notebooks (only stages whose inputs changed) into outputs/notebooks/
+
+reproduce: $(EXECUTED)  ## the paper's pipeline and figures, offline on the sample (PROFILE=paper RECIPE=data_recipes/sydney.yaml: paper scale)
+	@echo "reproduce: executed notebooks in $(NB_OUT)/, figures in $(FIGURES)/ (PNG + PDF), run in $(RUN_DIR)/"
+
+figures: $(STAMP) $(DATA_DIR)/manifest.json  ## regenerate every figure from an existing run, without training
+	@test -e $(RUN_DIR)/cgan/last.pt || { echo "figures: no trained run in $(RUN_DIR); run make reproduce first"; exit 1; }
+	$(NB_RUN) notebooks/01_dataset.ipynb $(NB_OUT)/figures/01_dataset.ipynb $(P_DATA)
+	$(NB_RUN) notebooks/02_autoencoder.ipynb $(NB_OUT)/figures/02_autoencoder.ipynb $(P_MODEL) -p train False
+	$(NB_RUN) notebooks/03_cgan.ipynb $(NB_OUT)/figures/03_cgan.ipynb $(P_SAMPLES) -p train False
+	$(NB_RUN) notebooks/04_extraction.ipynb $(NB_OUT)/figures/04_extraction.ipynb $(P_SAMPLES)
+	$(NB_RUN) notebooks/05_statistics.ipynb $(NB_OUT)/figures/05_statistics.ipynb $(P_SAMPLES)
+	$(NB_RUN) notebooks/06_visual.ipynb $(NB_OUT)/figures/06_visual.ipynb $(P_SAMPLES)
+	@echo "figures: $(FIGURES)/ (PNG + PDF)"
+
+$(REPORT): $(EXECUTED) streetlib/notebook.py
+	$(BIN)/python -m streetlib.notebook report $@ $(EXECUTED)
+
+report: $(REPORT)  ## one HTML page of the executed notebooks (code hidden, figures and tables kept)
+
+# figures shown in the README, small PNG copies committed under docs/ (never hand-edited)
+DOC_FIGURES := 01_dataset_tiles 02_autoencoder_reconstructions 03_cgan_samples 04_extraction_steps \
+               05_statistics_distributions 06_visual_cases 06_visual_variability 06_visual_export
+docs: $(EXECUTED)  ## regenerate the README figures under docs/ from a reproduce run
+	$(BIN)/python -m streetlib.notebook docs $(FIGURES) $(DOCS) $(DOC_FIGURES)
 
 sync: $(STAMP)  ## keep notebook pairs (.ipynb <-> .py) in sync and strip outputs
-	$(BIN)/jupytext --sync notebooks/*.py
+	$(BIN)/python -m streetlib.notebook sync notebooks
 
 lint: $(STAMP)  ## byte-compile everything (cheap syntax check)
 	$(BIN)/python -m compileall -q streetlib tests benchmarks

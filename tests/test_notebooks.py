@@ -1,0 +1,202 @@
+"""The paired notebooks: in sync, without outputs, and each one runs headless on tiny parameters.
+
+Every notebook runs through papermill (as `make reproduce` runs it) on the
+sample dataset with a few training steps and one or two tiles, into a
+temporary run directory, so that a broken notebook breaks `make test`. The
+notebooks depend on each other like the Make stages do (03 needs 02's
+autoencoder, 04-06 need 03's generator); the fixture runs each at most once.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from streetlib import notebook
+
+REPO = Path(__file__).resolve().parents[1]
+NOTEBOOKS = REPO / "notebooks"
+
+#: notebook -> (notebooks it needs first, modules it needs)
+STAGES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "01_dataset": ((), ()),
+    "02_autoencoder": ((), ("streetlib.train",)),
+    "03_cgan": (("02_autoencoder",), ("streetlib.train", "streetlib.synthesize")),
+    "04_extraction": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph")),
+    "05_statistics": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.metrics", "streetlib.adherence")),
+    "06_visual": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph")),
+}
+
+
+def test_pairs_in_sync_and_without_outputs():
+    problems = notebook.check_pairs(NOTEBOOKS)
+    assert not problems, "\n".join(problems) + "\nrun `make sync`"
+
+
+def test_check_detects_outputs_and_drift(tmp_path):
+    import shutil
+
+    shutil.copy(NOTEBOOKS / "01_dataset.ipynb", tmp_path)
+    shutil.copy(NOTEBOOKS / "01_dataset.py", tmp_path)
+    assert notebook.check_pairs(tmp_path) == []
+    nb = nbformat.read(tmp_path / "01_dataset.ipynb", as_version=4)
+    code = next(c for c in nb.cells if c.cell_type == "code")
+    code.outputs = [nbformat.v4.new_output("stream", name="stdout", text="hi\n")]
+    nbformat.write(nb, tmp_path / "01_dataset.ipynb")
+    assert any("outputs" in p for p in notebook.check_pairs(tmp_path))
+    with open(tmp_path / "01_dataset.py", "a") as f:
+        f.write("\n# %%\nprint('drift')\n")
+    assert any("differ" in p for p in notebook.check_pairs(tmp_path))
+    # sync from the newer file (the .py) repairs both problems
+    notebook.sync_pairs(tmp_path)
+    assert notebook.check_pairs(tmp_path) == []
+    assert "print('drift')" in (tmp_path / "01_dataset.ipynb").read_text()
+
+
+def test_every_stage_has_a_notebook_pair():
+    stems = {ipynb.stem for ipynb, _ in notebook.notebook_pairs(NOTEBOOKS)}
+    assert stems <= set(STAGES), f"notebooks without a test stage: {sorted(stems - set(STAGES))}"
+    assert "01_dataset" in stems
+
+
+def test_failing_cell_fails_the_run_and_is_reported(tmp_path, capsys):
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {"name": notebook.KERNEL, "display_name": "Python 3", "language": "python"}
+    params = nbformat.v4.new_code_cell("x = 1")
+    params.metadata["tags"] = ["parameters"]
+    nb.cells = [
+        params,
+        nbformat.v4.new_code_cell("import sys; print(sys.executable)"),
+        nbformat.v4.new_code_cell("raise ValueError(f'broken on purpose {x}')"),
+        nbformat.v4.new_code_cell("print('never reached')"),
+    ]
+    source = tmp_path / "broken.ipynb"
+    nbformat.write(nb, source)
+    out = tmp_path / "out" / "broken.ipynb"
+    code = notebook.main(["run", str(source), str(out), "-p", "x", "7"])
+    assert code == 1
+    assert not out.exists(), "a failed run must not leave the stage's output (Make would think it is done)"
+    failed = nbformat.read(out.with_name("broken.failed.ipynb"), as_version=4)
+    printed = "".join(o.get("text", "") for c in failed.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    assert Path(printed.split()[0]).resolve() == Path(sys.executable).resolve(), "kernel must run the venv's interpreter"
+    err = capsys.readouterr().err
+    assert "raise ValueError" in err and "broken on purpose 7" in err
+
+
+# --------------------------------------------------------------------------- headless runs
+
+
+@pytest.fixture(scope="module")
+def tiny(sample_dataset, tmp_path_factory):
+    """Shared tiny parameters: the sample dataset, a fresh run directory, two tiles."""
+    root = tmp_path_factory.mktemp("notebooks")
+    return {
+        "data_dir": str(sample_dataset),
+        "run_dir": str(root / "run"),
+        "figures_dir": str(root / "figures"),
+        "out": root / "executed",
+    }
+
+
+#: the tiny parameters of each notebook (a few steps, one or two tiles)
+TINY_PARAMETERS: dict[str, dict] = {
+    "01_dataset": {"n_tiles": 2},
+    "02_autoencoder": {"steps": 3, "device": "cpu"},
+    "03_cgan": {"steps": 3, "n_samples": 2, "device": "cpu"},
+    "04_extraction": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
+    "05_statistics": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
+    "06_visual": {"n_samples": 2, "device": "cpu"},
+}
+
+_done: dict[str, Path] = {}
+
+
+def _missing_modules(name: str) -> list[str]:
+    return [m for m in STAGES[name][1] if importlib.util.find_spec(m) is None]
+
+
+def _run(name: str, tiny: dict) -> Path:
+    if name in _done:
+        return _done[name]
+    for before in STAGES[name][0]:
+        _run(before, tiny)
+    parameters = {"data_dir": tiny["data_dir"], "figures_dir": tiny["figures_dir"], "seed": 0}
+    if name != "01_dataset":
+        parameters.update(profile="configs/sample.yaml", run_dir=tiny["run_dir"])
+    parameters.update(TINY_PARAMETERS[name])
+    out = tiny["out"] / f"{name}.ipynb"
+    notebook.run_notebook(NOTEBOOKS / f"{name}.ipynb", out, parameters, cwd=REPO)
+    _done[name] = out
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(STAGES))
+def test_notebook_runs_headless(name, tiny):
+    if not (NOTEBOOKS / f"{name}.ipynb").exists():
+        pytest.skip(f"{name}: notebook not written yet")
+    missing = _missing_modules(name)
+    if missing:
+        pytest.skip(f"{name}: waiting for module(s) {', '.join(missing)}")
+    out = _run(name, tiny)
+    nb = nbformat.read(out, as_version=4)
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]
+    assert not errors
+    images = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if "image/png" in o.get("data", {})]
+    assert images, f"{name} displayed no figure"
+    figures = sorted(Path(tiny["figures_dir"]).glob(f"{name}_*.png"))
+    assert figures, f"{name} wrote no figure named {name}_*.png"
+    for png in figures:
+        assert png.with_suffix(".pdf").exists()
+
+
+@pytest.mark.slow
+def test_report_from_executed_notebooks(tiny, tmp_path):
+    if "01_dataset" not in _done:
+        _run("01_dataset", tiny)
+    executed = sorted(_done.values())
+    html = notebook.build_report([*executed, tmp_path / "99_missing.ipynb"], tmp_path / "report.html")
+    text = html.read_text()
+    assert "data:image/png;base64" in text
+    assert "99_missing.ipynb" in text  # listed as not run
+    assert "from streetlib" not in text  # inputs hidden
+
+
+def test_publish_docs_downscales(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    fig, ax = plt.subplots(figsize=(12, 3))
+    ax.plot([0, 1], [0, 1])
+    fig.savefig(tmp_path / "wide.png", dpi=150)
+    plt.close(fig)
+    written = notebook.publish_docs(tmp_path, tmp_path / "docs", ["wide", "absent"], width=400)
+    assert [p.name for p in written] == ["wide.png"]
+    with Image.open(written[0]) as image:
+        assert image.width == 400
+
+
+def test_parameters_cell_names_are_documented():
+    """Each notebook's parameters cell sets only plain literals papermill can override."""
+    import ast
+
+    import jupytext
+
+    for _, py in notebook.notebook_pairs(NOTEBOOKS):
+        nb = jupytext.read(py)
+        cell = next(c for c in nb.cells if "parameters" in c.get("metadata", {}).get("tags", []))
+        tree = ast.parse(cell.source)
+        for node in tree.body:
+            assert isinstance(node, ast.Assign), f"{py.name}: parameters cell must hold assignments only"
+            ast.literal_eval(node.value)
+        names = {t.id for node in tree.body for t in node.targets}
+        assert "seed" in names and "figures_dir" in names, f"{py.name}: parameters {sorted(names)}"
+        json.dumps(sorted(names))
