@@ -27,17 +27,19 @@ figures_dir = "figures"  # PNG + PDF of every figure go here
 
 # %%
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+import streetlib
 from streetlib.config import load_recipe
 from streetlib.dataset import build_dataset, load_manifest
 from streetlib.notebook import show, show_table
 from streetlib.plot import plot_tiles
-import streetlib
-print(f"streetlib {streetlib.__version__}, python {__import__("sys").executable}")
+
+print(f"streetlib {streetlib.__version__}, python {sys.executable}")
 
 # %% [markdown]
 # ## Build (or reuse) the dataset
