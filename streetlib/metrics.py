@@ -120,11 +120,13 @@ DEFAULT_RADIUS_M = 500.0
 #: faces that raster extraction leaves at corners (a 20 m x 25 m block is kept)
 DEFAULT_MIN_BLOCK_AREA_M2 = 500.0
 
-# Up to this many vertex pairs, convenience enumerates all pairs to sample
-# exactly among the eligible ones (16 MB of distances); above it, rejection
-# sampling is exact too and needs no O(n^2) memory.
+# Convenience samples pairs by rejection (8 x n_pairs draws a round); when
+# eligible pairs are too rare for that, it enumerates all pairs, up to this
+# many (16 MB of distances).
+_SAMPLING_ROUNDS = 8
 _ENUMERATE_MAX_PAIRS = 2_000_000
-# Metric reach works on blocks of sources so that memory stays ~ this many floats.
+# Metric reach runs Dijkstra on blocks of sources so that its dense distance
+# matrix stays ~ this many floats (32 MB).
 _REACH_BLOCK_FLOATS = 4_000_000
 
 
@@ -148,7 +150,7 @@ class _StreetArrays:
     u: np.ndarray  # (m,) int64, u <= v
     v: np.ndarray
     length_m: np.ndarray  # (m,) float64, NaN where undeterminable
-    geometry: list[Any]  # (m,) shapely geometry or None
+    geometry: list[Any]  # (m,) the raw ``geometry`` attribute (shapely, WKT or None)
     crs: Any
 
     @property
@@ -172,13 +174,17 @@ class _StreetArrays:
     def csgraph(self) -> sp.csr_array:
         """Symmetric edge-length matrix without self-loops (they never shorten a path)."""
         keep = self.u != self.v
-        u, v, w = self.u[keep], self.v[keep], self.length_m[keep]
-        # (u, v) pairs are unique, so no duplicate gets summed; explicit zeros
-        # stay explicit and scipy treats them as zero-length edges
-        return sp.csr_array(
-            (np.concatenate([w, w]), (np.concatenate([u, v]), np.concatenate([v, u]))),
-            shape=(self.n, self.n),
-        )
+        return _length_matrix(self.u[keep], self.v[keep], self.length_m[keep], self.n)
+
+
+def _length_matrix(u: np.ndarray, v: np.ndarray, length_m: np.ndarray, n: int) -> sp.csr_array:
+    """Symmetric (n, n) edge-length matrix of unique, non-loop (u, v) pairs."""
+    # pairs are unique, so no duplicate gets summed; explicit zeros stay
+    # explicit and scipy treats them as zero-length edges
+    return sp.csr_array(
+        (np.concatenate([length_m, length_m]), (np.concatenate([u, v]), np.concatenate([v, u]))),
+        shape=(n, n),
+    )
 
 
 def _edge_length(data: Mapping[str, Any], xy_u: np.ndarray, xy_v: np.ndarray) -> tuple[float, Any]:
@@ -216,27 +222,55 @@ def _coordinate(data: Mapping[str, Any], key: str) -> float:
         return math.nan
 
 
+def _float_array(values: list[Any]) -> np.ndarray:
+    """Floats of a list of attribute values; None or unparsable entries become NaN."""
+    try:
+        return np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):  # the slow path only when some value is odd
+        out = np.empty(len(values), dtype=np.float64)
+        for k, value in enumerate(values):
+            try:
+                out[k] = float(value)
+            except (TypeError, ValueError):
+                out[k] = math.nan
+        return out
+
+
+def _edge_list(G: nx.Graph, index: Mapping[Any, int]) -> list[tuple[int, int, Mapping[str, Any]]]:
+    """(i, j, data) of every edge, by node position; each undirected edge once."""
+    # G.adjacency() hands out the raw adjacency dicts: 3-4x faster than G.edges(data=True)
+    directed, multi = G.is_directed(), G.is_multigraph()
+    edges = []
+    for a, neighbours in G.adjacency():
+        i = index[a]
+        for b, data in neighbours.items():
+            j = index[b]
+            if not directed and j < i:
+                continue  # the same edge seen from its other end
+            if multi:
+                edges.extend((i, j, d) for d in data.values())
+            else:
+                edges.append((i, j, data))
+    return edges
+
+
 def _street_arrays(G: nx.Graph | _StreetArrays) -> _StreetArrays:
     """Reduce any networkx graph to :class:`_StreetArrays` (never mutates ``G``)."""
     if isinstance(G, _StreetArrays):
         return G
     nodes = list(G.nodes)
     index = {node: i for i, node in enumerate(nodes)}
-    xy = np.array(
-        [(_coordinate(d, "x"), _coordinate(d, "y")) for _, d in G.nodes(data=True)],
-        dtype=np.float64,
+    xy = np.column_stack(
+        [_float_array([x for _, x in G.nodes(data="x")]), _float_array([y for _, y in G.nodes(data="y")])]
     ).reshape(-1, 2)
-    us, vs, lengths, geometries = [], [], [], []
-    for a, b, data in G.edges(data=True):
-        i, j = index[a], index[b]
-        length, geometry = _edge_length(data, xy[i], xy[j])
-        us.append(min(i, j))
-        vs.append(max(i, j))
-        lengths.append(length)
-        geometries.append(geometry)
-    u = np.asarray(us, dtype=np.int64)
-    v = np.asarray(vs, dtype=np.int64)
-    length_m = np.asarray(lengths, dtype=np.float64)
+    edges = _edge_list(G, index)
+    i = np.fromiter((a for a, _, _ in edges), dtype=np.int64, count=len(edges))
+    j = np.fromiter((b for _, b, _ in edges), dtype=np.int64, count=len(edges))
+    u, v = np.minimum(i, j), np.maximum(i, j)
+    length_m = _float_array([d.get("length") for _, _, d in edges])
+    geometries = [d.get("geometry") for _, _, d in edges]
+    for k in np.flatnonzero(~(length_m >= 0) | ~np.isfinite(length_m)):
+        length_m[k], geometries[k] = _edge_length(edges[k][2], xy[i[k]], xy[j[k]])
     if u.size:
         # parallel edges (multigraphs, both directions of a digraph): keep the
         # shortest; NaN sorts last so a known length wins over an unknown one
@@ -247,10 +281,9 @@ def _street_arrays(G: nx.Graph | _StreetArrays) -> _StreetArrays:
         keep = order[first]
         u, v, length_m = u[first], v[first], length_m[first]
         geometries = [geometries[k] for k in keep]
-    arrays = _StreetArrays(
+    return _StreetArrays(
         nodes=nodes, xy=xy, u=u, v=v, length_m=length_m, geometry=geometries, crs=G.graph.get("crs")
     )
-    return arrays
 
 
 def to_simple_graph(G: nx.Graph) -> nx.Graph:
@@ -456,31 +489,31 @@ def _sample_pairs(
     """Indices (i, j), i < j, of up to ``n_pairs`` distinct eligible pairs, uniformly."""
     n = xy.shape[0]
     total = n * (n - 1) // 2
-    if total <= _ENUMERATE_MAX_PAIRS:
-        i, j = np.triu_indices(n, k=1)
-        d_e = np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
-        eligible = np.flatnonzero(d_e > min_euclidean_m)
-        if eligible.size > n_pairs:
-            eligible = rng.choice(eligible, size=n_pairs, replace=False)
-        return i[eligible], j[eligible]
-    # Rejection sampling: uniform ordered draws of distinct vertices, folded to
-    # unordered pairs, first occurrences kept -> uniform without replacement.
-    found: dict[tuple[int, int], None] = {}
-    for _ in range(200):
-        a = rng.integers(0, n, size=4 * n_pairs)
-        b = rng.integers(0, n, size=4 * n_pairs)
-        lo, hi = np.minimum(a, b), np.maximum(a, b)
-        ok = (lo != hi) & (np.hypot(*(xy[lo] - xy[hi]).T) > min_euclidean_m)
-        for pair in zip(lo[ok].tolist(), hi[ok].tolist(), strict=True):
-            found.setdefault(pair, None)
-            if len(found) == n_pairs:
-                break
-        if len(found) == n_pairs:
-            break
-    else:
-        _warn(f"only {len(found)} eligible vertex pairs found by sampling; using them")
-    pairs = np.array(list(found), dtype=np.int64).reshape(-1, 2)
-    return pairs[:, 0], pairs[:, 1]
+    if n_pairs < 1 or n < 2:
+        return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64)
+    if total > 4 * n_pairs:
+        # Rejection: ordered draws of two distinct vertices, folded, are i.i.d.
+        # uniform over all pairs; the eligible ones in order of first
+        # appearance are a uniform sample without replacement among eligible pairs.
+        codes = np.empty(0, dtype=np.int64)
+        for _ in range(_SAMPLING_ROUNDS):
+            a, b = rng.integers(0, n, size=(2, 8 * n_pairs))
+            lo, hi = np.minimum(a, b), np.maximum(a, b)
+            ok = (lo != hi) & (np.hypot(*(xy[lo] - xy[hi]).T) > min_euclidean_m)
+            codes = np.concatenate([codes, lo[ok] * n + hi[ok]])
+            _, first = np.unique(codes, return_index=True)
+            codes = codes[np.sort(first)]
+            if codes.size >= n_pairs:
+                return np.divmod(codes[:n_pairs], n)
+        if total > _ENUMERATE_MAX_PAIRS:
+            _warn(f"only {codes.size} eligible vertex pairs found by sampling; using them")
+            return np.divmod(codes, n)
+    # few pairs, or eligible ones rare: enumerate them all
+    i, j = np.triu_indices(n, k=1)
+    eligible = np.flatnonzero(np.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1]) > min_euclidean_m)
+    if eligible.size > n_pairs:
+        eligible = rng.choice(eligible, size=n_pairs, replace=False)
+    return i[eligible], j[eligible]
 
 
 def _transportation_convenience(
@@ -524,6 +557,11 @@ def vertex_metric_reach(G: nx.Graph, *, radius_m: float = DEFAULT_RADIUS_M) -> n
     overlap counted once (capped at L). A self-loop at u contributes
     min(L, 2 max(0, r - d_u)).
 
+    Implementation: one bounded Dijkstra per vertex, in blocks of sources,
+    except for dead ends, whose distances are their neighbour's plus the
+    dead-end edge (exact, and a quarter fewer searches on street graphs);
+    the per-edge sums run as a sparse product with the incidence matrix.
+
     Parameters
     ----------
     G : networkx graph
@@ -547,16 +585,62 @@ def _vertex_metric_reach(a: _StreetArrays, *, radius_m: float) -> np.ndarray:
     reach = np.zeros(a.n, dtype=np.float64)
     if a.m == 0 or a.n == 0:
         return reach
-    csgraph, u, v, length = a.csgraph, a.u, a.v, a.length_m
-    block = max(1, _REACH_BLOCK_FLOATS // max(a.m, a.n))
-    for start in range(0, a.n, block):
-        sources = np.arange(start, min(a.n, start + block))
-        dist = dijkstra(csgraph, directed=True, indices=sources, limit=r)
-        # beyond the limit dist is inf, so r - dist is -inf and clips to 0
-        part = np.maximum(r - dist[:, u], 0.0)
-        part += np.maximum(r - dist[:, v], 0.0)
-        np.minimum(part, length, out=part)
-        reach[start : start + sources.size] = part.sum(axis=1)
+    u, v, length = a.u, a.v, a.length_m
+    # Dead ends (a quarter to a third of a street graph's vertices) need no
+    # Dijkstra of their own. For a leaf x on edge (x, w) of length L:
+    # d_s(x) = d_s(w) + L for every other source s, so the formula gives the
+    # edge min(L, a_w) and x's slack is never needed; and d_x(y) = L + d_w(y),
+    # so x's row is w's row with radius r - L, plus its own edge, min(L, r).
+    # Leaves of an isolated edge (both ends degree 1) stay in the core.
+    is_leaf = a.degree == 1
+    leaf_edge = (u != v) & (is_leaf[u] ^ is_leaf[v])
+    leaf = np.where(is_leaf[u], u, v)[leaf_edge]
+    hub = np.where(is_leaf[u], v, u)[leaf_edge]
+    leaf_length = length[leaf_edge]
+    core = np.ones(a.n, dtype=bool)
+    core[leaf] = False
+    core_nodes = np.flatnonzero(core)
+    n_core = core_nodes.size
+    position = np.full(a.n, -1, dtype=np.int64)
+    position[core_nodes] = np.arange(n_core)
+    inner = core[u] & core[v] & (u != v)
+    csgraph = _length_matrix(position[u[inner]], position[v[inner]], length[inner], n_core)
+    # unsigned incidence over core vertices: 1 at (u, e) and (v, e), 2 for a
+    # self-loop, and only the hub end for a dead-end edge
+    ends = np.concatenate([u, v])
+    edge_ids = np.tile(np.arange(a.m), 2)
+    keep = core[ends]
+    incidence = sp.csr_array((np.ones(keep.sum()), (position[ends[keep]], edge_ids[keep])), shape=(n_core, a.m))
+    # leaves ordered by their hub's core position, to attach them to its block
+    order = np.argsort(position[hub], kind="stable")
+    leaf, hub_pos, leaf_length = leaf[order], position[hub][order], leaf_length[order]
+    block = max(1, _REACH_BLOCK_FLOATS // max(n_core, 1))
+    for start in range(0, n_core, block):
+        stop = min(n_core, start + block)
+        dist = dijkstra(csgraph, directed=True, indices=np.arange(start, stop), limit=r)
+        # Only a few % of (source, vertex) pairs lie within r: keep them
+        # sparse as the slack a_x = r - d_x > 0
+        flat = np.flatnonzero(dist < r)
+        rows, cols = np.divmod(flat, n_core)
+        slack = sp.csr_array(
+            (r - dist.ravel()[flat], cols, np.searchsorted(rows, np.arange(stop - start + 1))),
+            shape=(stop - start, n_core),
+        )
+        # a leaf's row is its hub's row with radius r - L (negative slack adds 0 below)
+        lo, hi = np.searchsorted(hub_pos, [start, stop])
+        leaf_slack = slack[hub_pos[lo:hi] - start]
+        leaf_slack.data = np.maximum(leaf_slack.data - np.repeat(leaf_length[lo:hi], np.diff(leaf_slack.indptr)), 0.0)
+        # slack @ incidence = a_u + a_v for every edge touching a reached
+        # vertex; capped at L it is the edge's reachable length
+        per_edge = sp.vstack([slack, leaf_slack], format="csr") @ incidence
+        per_edge.data = np.minimum(per_edge.data, length[per_edge.indices])
+        total = np.asarray(per_edge.sum(axis=1)).ravel()
+        reach[core_nodes[start:stop]] = total[: stop - start]
+        # a leaf's own edge came out as min(L, r - L); it is min(L, r)
+        own = leaf_length[lo:hi]
+        reach[leaf[lo:hi]] = (
+            total[stop - start :] + np.minimum(own, r) - np.minimum(own, np.maximum(r - own, 0.0))
+        )
     return reach
 
 
@@ -807,7 +891,8 @@ def block_count(G: nx.Graph, *, min_area_m2: float = DEFAULT_MIN_BLOCK_AREA_M2) 
 
 def _edge_lines(a: _StreetArrays) -> np.ndarray:
     lines = []
-    for k, geometry in enumerate(a.geometry):
+    for k, raw in enumerate(a.geometry):
+        geometry = _as_geometry(raw)
         if geometry is None:
             ends = a.xy[[a.u[k], a.v[k]]]
             if not np.all(np.isfinite(ends)):

@@ -191,6 +191,25 @@ def test_metric_reach_matches_networkx_on_random_planar_graphs(seed):
                                    networkx_metric_reach(G, radius), rtol=1e-9, atol=1e-9)
 
 
+def test_metric_reach_matches_networkx_with_many_dead_ends():
+    # dead ends get no Dijkstra of their own (they reuse their neighbour's):
+    # a comb with teeth shorter and longer than r, a star, an isolated edge, a self-loop
+    G = street_graph({i: (100.0 * i, 0.0) for i in range(6)}, [(i, i + 1) for i in range(5)])
+    for i, tooth_m in enumerate([30.0, 120.0, 260.0, 700.0, 5.0, 0.0]):
+        G.add_node(f"t{i}", x=100.0 * i, y=tooth_m)
+        G.add_edge(i, f"t{i}", length=tooth_m)
+    G.add_edge(5, "t5b", length=80.0)  # a second dead end on the same vertex
+    G.nodes["t5b"].update(x=500.0, y=-80.0)
+    G = nx.union(G, plus(90.0), rename=("", "p"))
+    G.add_node("iso_a", x=0.0, y=900.0)
+    G.add_node("iso_b", x=50.0, y=900.0)
+    G.add_edge("iso_a", "iso_b", length=50.0)
+    G.add_edge(2, 2, length=60.0)
+    for radius in (25.0, 150.0, 250.0, 500.0, 2000.0):
+        np.testing.assert_allclose(M.vertex_metric_reach(G, radius_m=radius),
+                                   networkx_metric_reach(G, radius), rtol=1e-9, atol=1e-9)
+
+
 @pytest.mark.parametrize("seed", [0, 3])
 def test_convenience_matches_networkx_when_all_pairs_are_used(seed):
     G = random_planar(seed, n=30)
@@ -239,13 +258,22 @@ def test_layout_metrics_has_the_paper_five_and_is_seeded():
     assert full["dead_end_share"] + full["degree_3_share"] + full["degree_4plus_share"] == pytest.approx(1.0)
 
 
-def test_rejection_sampling_path_for_large_graphs(monkeypatch):
+def test_pair_sampling_by_rejection_and_by_enumeration_agree(monkeypatch):
     G = random_planar(6, n=80)
-    exact = M.transportation_convenience(G, n_pairs=50, seed=1)
-    monkeypatch.setattr(M, "_ENUMERATE_MAX_PAIRS", 10)  # force the large-graph sampler
-    sampled = M.transportation_convenience(G, n_pairs=50, seed=1)
-    assert 0 < sampled <= 1 and abs(sampled - exact) < 0.15
+    sampled = M.transportation_convenience(G, n_pairs=50, seed=1)  # rejection sampling
     assert sampled == M.transportation_convenience(G, n_pairs=50, seed=1)
+    monkeypatch.setattr(M, "_SAMPLING_ROUNDS", 0)  # force enumeration of all pairs
+    enumerated = M.transportation_convenience(G, n_pairs=50, seed=1)
+    everything = M.transportation_convenience(G, n_pairs=10_000)
+    assert abs(sampled - everything) < 0.1 and abs(enumerated - everything) < 0.1
+
+
+def test_rare_eligible_pairs_in_a_huge_graph_are_used_with_a_warning(monkeypatch):
+    G = random_planar(6, n=80)
+    monkeypatch.setattr(M, "_ENUMERATE_MAX_PAIRS", 10)  # pretend enumerating is unaffordable
+    with pytest.warns(MetricWarning, match="eligible vertex pairs found by sampling"):
+        value = M.transportation_convenience(G, min_euclidean_m=1700.0)  # 11 of 3160 pairs
+    assert 0 <= value <= 1
 
 
 def test_inputs_are_not_mutated():
