@@ -63,9 +63,11 @@ NB_MODEL   := $(PROFILE_FILE) $(wildcard streetlib/train.py streetlib/encoding.p
 NB_SYNTH   := $(wildcard streetlib/synthesize.py)
 NOTEBOOKS  := 01_dataset 02_autoencoder 03_cgan 04_extraction 05_statistics 06_visual
 EXECUTED   := $(NOTEBOOKS:%=$(NB_OUT)/%.ipynb)
-P_DATA     := -p recipe $(RECIPE) -p data_dir $(DATA_DIR) -p figures_dir $(FIGURES) -p seed $(SEED)
-P_MODEL    := $(P_DATA) -p profile $(PROFILE_FILE) -p run_dir $(RUN_DIR) -p device $(DEVICE)
-P_SAMPLES  := $(P_MODEL) -p n_samples $(SAMPLES)
+P_BASE     := -p data_dir $(DATA_DIR) -p figures_dir $(FIGURES)
+P_DATA     := $(P_BASE) -p recipe $(RECIPE) -p seed $(SEED)
+P_MODEL    := $(P_BASE) -p profile $(PROFILE_FILE) -p run_dir $(RUN_DIR) -p device $(DEVICE)
+P_CGAN     := $(P_MODEL) -p n_samples $(SAMPLES)
+P_SAMPLES  := $(P_CGAN) -p seed $(SEED)
 
 $(NB_PARAMS): FORCE
 	@mkdir -p $(@D)
@@ -78,7 +80,7 @@ $(NB_OUT)/02_autoencoder.ipynb: notebooks/02_autoencoder.ipynb $(DATA_DIR)/manif
 	$(NB_RUN) $< $@ $(P_MODEL)
 
 $(NB_OUT)/03_cgan.ipynb: notebooks/03_cgan.ipynb $(NB_OUT)/02_autoencoder.ipynb $(NB_COMMON) $(NB_MODEL) $(NB_SYNTH)
-	$(NB_RUN) $< $@ $(P_SAMPLES)
+	$(NB_RUN) $< $@ $(P_CGAN)
 
 $(NB_OUT)/04_extraction.ipynb: notebooks/04_extraction.ipynb $(NB_OUT)/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py)
 	$(NB_RUN) $< $@ $(P_SAMPLES)
@@ -102,7 +104,7 @@ figures: $(STAMP) $(DATA_DIR)/manifest.json  ## regenerate every figure from an 
 	@test -e $(RUN_DIR)/cgan/last.pt || { echo "figures: no trained run in $(RUN_DIR); run make reproduce first"; exit 1; }
 	$(NB_RUN) notebooks/01_dataset.ipynb $(NB_OUT)/figures/01_dataset.ipynb $(P_DATA)
 	$(NB_RUN) notebooks/02_autoencoder.ipynb $(NB_OUT)/figures/02_autoencoder.ipynb $(P_MODEL) -p train False
-	$(NB_RUN) notebooks/03_cgan.ipynb $(NB_OUT)/figures/03_cgan.ipynb $(P_SAMPLES) -p train False
+	$(NB_RUN) notebooks/03_cgan.ipynb $(NB_OUT)/figures/03_cgan.ipynb $(P_CGAN) -p train False
 	$(NB_RUN) notebooks/04_extraction.ipynb $(NB_OUT)/figures/04_extraction.ipynb $(P_SAMPLES)
 	$(NB_RUN) notebooks/05_statistics.ipynb $(NB_OUT)/figures/05_statistics.ipynb $(P_SAMPLES)
 	$(NB_RUN) notebooks/06_visual.ipynb $(NB_OUT)/figures/06_visual.ipynb $(P_SAMPLES)

@@ -34,6 +34,11 @@ from typing import Any
 __all__ = [
     "KERNEL",
     "build_report",
+    "plot_image_files",
+    "plot_losses",
+    "plot_reconstructions",
+    "plot_sample_rows",
+    "spread",
     "check_pairs",
     "notebook_pairs",
     "publish_docs",
@@ -78,17 +83,16 @@ def show(fig, name: str | None = None, *, figures_dir: str | Path | None = "figu
     return written
 
 
-def show_table(table, *, caption: str | None = None, precision: int = 3):
-    """Display a DataFrame (rounded floats) in a notebook; returns it unchanged."""
+def show_table(table, *, caption: str | None = None, precision: int = 3) -> None:
+    """Display a DataFrame (rounded floats) in a notebook, with an optional bold caption."""
     try:
         from IPython.display import Markdown, display
     except ImportError:  # pragma: no cover - outside IPython
         print(table)
-        return table
+        return
     if caption:
         display(Markdown(f"**{caption}**"))
     display(table.round(precision) if hasattr(table, "round") else table)
-    return table
 
 
 def _display_png(data: bytes) -> None:
@@ -99,6 +103,139 @@ def _display_png(data: bytes) -> None:
         return
     if get_ipython() is not None:
         display(Image(data=data, format="png"))
+
+
+# --------------------------------------------------------------------------- figures the notebooks draw
+# (kept here rather than in plot.py while others edit plot.py in the same checkout)
+
+
+def plot_losses(table, columns: Sequence[str], *, title: str = "", logy: bool = True, smooth: int = 0):
+    """Loss curves from a ``losses.csv`` table (``streetlib.train.read_losses``), one line per column.
+
+    Rows where a column is NaN (e.g. ``heldout_l2`` off evaluation steps) are
+    skipped for that column; ``smooth`` > 1 adds a running mean over that many rows.
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for name in columns:
+        if name not in table.columns:
+            continue
+        rows = table[["step", name]].dropna()
+        if rows.empty:
+            continue
+        (line,) = ax.plot(rows["step"], rows[name], label=name, alpha=0.45 if smooth > 1 else 1.0,
+                          marker="o" if len(rows) < 20 else None, markersize=3)
+        if smooth > 1 and len(rows) >= smooth:
+            kernel = np.ones(smooth) / smooth
+            ax.plot(rows["step"].to_numpy()[smooth - 1:], np.convolve(rows[name].to_numpy(), kernel, mode="valid"),
+                    color=line.get_color(), label=f"{name} (mean of {smooth})")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel("step")
+    ax.set_ylabel("loss")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize="small", frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def plot_reconstructions(inputs: Sequence[Mapping[str, Any]], outputs: Sequence[Mapping[str, Any]], ids: Sequence[str]):
+    """Autoencoder inputs next to reconstructions: a row per tile, a pair of columns per band.
+
+    ``inputs`` / ``outputs``: per tile {band name: (S, S) array} as
+    :func:`streetlib.train.condition_views` gives them.
+    """
+    import matplotlib.pyplot as plt
+
+    names = list(inputs[0])
+    fig, axes = plt.subplots(len(inputs), 2 * len(names), figsize=(1.9 * 2 * len(names), 2.0 * len(inputs)), squeeze=False)
+    for row, (vin, vout, tile_id) in enumerate(zip(inputs, outputs, ids)):
+        for j, name in enumerate(names):
+            lo, hi = (-1.0, 1.0) if name == "elevation" else (0.0, 1.0)
+            for k, (view, label) in enumerate(((vin, "input"), (vout, "reconstruction"))):
+                ax = axes[row, 2 * j + k]
+                ax.imshow(view[name], vmin=lo, vmax=hi, cmap="viridis", interpolation="nearest")
+                ax.set_xticks([])
+                ax.set_yticks([])
+                if row == 0:
+                    ax.set_title(f"{name}\n{label}", fontsize=8)
+        axes[row, 0].set_ylabel(tile_id, fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_image_files(paths: Sequence[str | Path], titles: Sequence[str] | None = None, *, ncols: int = 1, width: float = 10.0):
+    """Saved PNGs (e.g. the sample grids training writes) stacked into one figure."""
+    import matplotlib.pyplot as plt
+
+    paths = [Path(p) for p in paths]
+    if not paths:
+        fig, ax = plt.subplots(figsize=(4, 1))
+        ax.text(0.5, 0.5, "no images", ha="center", va="center")
+        ax.set_axis_off()
+        return fig
+    images = [plt.imread(p) for p in paths]
+    ncols = max(1, min(ncols, len(images)))
+    nrows = -(-len(images) // ncols)
+    aspect = max(im.shape[0] / im.shape[1] for im in images)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width, width / ncols * aspect * nrows + 0.3 * nrows), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_axis_off()
+    for ax, image, title in zip(axes.ravel(), images, titles or [p.stem for p in paths]):
+        ax.imshow(image, interpolation="antialiased")
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_sample_rows(rows: Sequence[Mapping[str, Any]], *, max_samples: int = 5, titles: Sequence[str] | None = None):
+    """A row per condition set: the real layout, then synthesized ones, all over land-use colours.
+
+    Each row is a mapping with ``label`` (str), ``landuse`` (H, W codes),
+    ``real`` ((H, W) uint8 or None) and ``samples`` ((n, H, W) uint8). Streets
+    are black over the paper's land-use colours; ``titles`` names the sample
+    columns (default "synthesized 1", ...).
+    """
+    import matplotlib.pyplot as plt
+
+    from streetlib.plot import land_use_legend_handles, streets_over_land_use
+
+    n = max(min(len(r["samples"]), max_samples) for r in rows)
+    has_real = any(r.get("real") is not None for r in rows)
+    cols = n + int(has_real)
+    fig, axes = plt.subplots(len(rows), cols, figsize=(2.3 * cols, 2.4 * len(rows) + 0.5), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_xticks([])
+        ax.set_yticks([])
+    for i, row in enumerate(rows):
+        panels = ([("real", row["real"])] if has_real else []) + [
+            ((titles[j] if titles else f"synthesized {j + 1}"), s) for j, s in enumerate(row["samples"][:n])
+        ]
+        for j, (title, image) in enumerate(panels):
+            ax = axes[i, j]
+            if image is None:
+                ax.set_axis_off()
+                continue
+            ax.imshow(streets_over_land_use(image, row["landuse"]), interpolation="nearest")
+            if i == 0 or titles:
+                ax.set_title(title, fontsize=8)
+        axes[i, 0].set_ylabel(row["label"], fontsize=7)
+    codes = __import__("numpy").concatenate([r["landuse"].ravel() for r in rows])
+    fig.legend(handles=land_use_legend_handles(codes), loc="lower center", ncol=6, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.06 if len(rows) < 3 else 0.03, 1, 1))
+    return fig
+
+
+def spread(items: Sequence[Any], n: int) -> list[Any]:
+    """Up to ``n`` items spread evenly over ``items`` (first and last included)."""
+    import numpy as np
+
+    if n <= 0 or not items:
+        return []
+    picks = np.linspace(0, len(items) - 1, num=min(n, len(items))).round().astype(int)
+    return [items[i] for i in dict.fromkeys(picks.tolist())]
 
 
 # --------------------------------------------------------------------------- pairs

@@ -94,8 +94,18 @@ def test_failing_cell_fails_the_run_and_is_reported(tmp_path, capsys):
 @pytest.fixture(scope="module")
 def tiny(sample_dataset, tmp_path_factory):
     """Shared tiny parameters: the sample dataset, a fresh run directory, two tiles."""
+    import yaml
+
     root = tmp_path_factory.mktemp("notebooks")
+    # the sample profile with batches of 2 and every periodic output at step 2
+    profile = yaml.safe_load((REPO / "configs" / "sample.yaml").read_text())
+    for phase in ("train_autoencoder", "train_cgan"):
+        profile[phase].update(batch_size=2, sample_every=2, checkpoint_every=2)
+    profile["train_autoencoder"]["eval_every"] = 2
+    profile["loader"]["sample_tiles"] = 2
+    (root / "tiny.yaml").write_text(yaml.safe_dump(profile))
     return {
+        "profile": str(root / "tiny.yaml"),
         "data_dir": str(sample_dataset),
         "run_dir": str(root / "run"),
         "figures_dir": str(root / "figures"),
@@ -106,8 +116,8 @@ def tiny(sample_dataset, tmp_path_factory):
 #: the tiny parameters of each notebook (a few steps, one or two tiles)
 TINY_PARAMETERS: dict[str, dict] = {
     "01_dataset": {"n_tiles": 2},
-    "02_autoencoder": {"steps": 3, "device": "cpu"},
-    "03_cgan": {"steps": 3, "n_samples": 2, "device": "cpu"},
+    "02_autoencoder": {"steps": 3, "n_tiles": 2, "device": "cpu"},
+    "03_cgan": {"steps": 3, "n_samples": 2, "n_tiles": 2, "device": "cpu"},
     "04_extraction": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
     "05_statistics": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
     "06_visual": {"n_samples": 2, "device": "cpu"},
@@ -127,7 +137,7 @@ def _run(name: str, tiny: dict) -> Path:
         _run(before, tiny)
     parameters = {"data_dir": tiny["data_dir"], "figures_dir": tiny["figures_dir"], "seed": 0}
     if name != "01_dataset":
-        parameters.update(profile="configs/sample.yaml", run_dir=tiny["run_dir"])
+        parameters.update(profile=tiny["profile"], run_dir=tiny["run_dir"])
     parameters.update(TINY_PARAMETERS[name])
     out = tiny["out"] / f"{name}.ipynb"
     notebook.run_notebook(NOTEBOOKS / f"{name}.ipynb", out, parameters, cwd=REPO)
