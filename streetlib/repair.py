@@ -5,7 +5,7 @@ with no bridge between them. Repair is off in the paper-fidelity path and on in
 ``streetlib design``. It works on a street graph in the DESIGN conventions
 (undirected, node ``x``/``y`` in a metric CRS, edge ``length`` in metres and
 ``geometry``) and returns a new graph; new edges carry ``repair`` = "dead_end"
-or "bridge", and ``crosses_water`` = True where no dry link existed.
+or "bridge", and ``over_water`` = True where no dry link existed.
 
 Two passes:
 
@@ -123,9 +123,9 @@ def _oriented(H: nx.Graph, u, v) -> LineString:
     return line
 
 
-def _add_link(H: nx.Graph, a, b, kind: str, crosses_water: bool) -> None:
+def _add_link(H: nx.Graph, a, b, kind: str, over_water: bool) -> None:
     line = LineString([_xy(H, a), _xy(H, b)])
-    H.add_edge(a, b, geometry=line, length=line.length, repair=kind, crosses_water=crosses_water)
+    H.add_edge(a, b, geometry=line, length=line.length, repair=kind, over_water=over_water)
 
 
 def _crosses(link: LineString, water) -> bool:
@@ -170,7 +170,7 @@ def _join_dead_ends(H: nx.Graph, water, reach_m: float) -> None:
         if _crosses(LineString([tip, (point.x, point.y)]), water):
             continue
         target = _attach(H, edge, point)
-        _add_link(H, node, target, "dead_end", crosses_water=False)
+        _add_link(H, node, target, "dead_end", over_water=False)
         edges, tree = _edge_index(H)
 
 
@@ -179,12 +179,10 @@ def _length(H: nx.Graph, nodes) -> float:
 
 
 def _bridge_components(H: nx.Graph, water, target_share: float, max_link_m: float, allow_water: bool) -> None:
-    total = _length(H, H.nodes)
-    if total <= 0:
-        return
     while True:
+        total = _length(H, H.nodes)  # links count as streets: the share is of the repaired total
         components = sorted(nx.connected_components(H), key=lambda c: _length(H, c), reverse=True)
-        if len(components) < 2 or _length(H, components[0]) >= target_share * total:
+        if total <= 0 or len(components) < 2 or _length(H, components[0]) >= target_share * total:
             return
         main = components[0]
         main_edges = [(u, v) for u, v in H.subgraph(main).edges if u != v]
@@ -199,7 +197,7 @@ def _bridge_components(H: nx.Graph, water, target_share: float, max_link_m: floa
                 continue
             node, edge, point, wet = link
             target = _attach(H, edge, point)
-            _add_link(H, node, target, "bridge", crosses_water=wet)
+            _add_link(H, node, target, "bridge", over_water=wet)
             joined = True
             break
         if not joined:

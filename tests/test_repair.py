@@ -61,7 +61,7 @@ def test_two_components_are_bridged_without_crossing_water():
     H = repair_connectivity(G, water=lake, target_share=0.95)
     assert nx.is_connected(H)
     bridges = [d for _, _, d in H.edges(data=True) if d.get("repair") == "bridge"]
-    assert len(bridges) == 1 and not bridges[0]["crosses_water"]
+    assert len(bridges) == 1 and not bridges[0]["over_water"]
     assert not bridges[0]["geometry"].intersects(lake)
     assert bridges[0]["length"] == pytest.approx(100.0)
 
@@ -71,7 +71,7 @@ def test_a_bridge_over_water_only_where_no_dry_link_exists():
     river = shapely.box(50, -1000, 150, 1000)
     H = repair_connectivity(G, water=river, target_share=0.95)
     (bridge,) = [d for _, _, d in H.edges(data=True) if d.get("repair") == "bridge"]
-    assert bridge["crosses_water"] and bridge["length"] == pytest.approx(200.0)
+    assert bridge["over_water"] and bridge["length"] == pytest.approx(200.0)
     H = repair_connectivity(G, water=river, target_share=0.95, allow_water_bridges=False)
     assert nx.number_connected_components(H) == 2
 

@@ -1,0 +1,86 @@
+"""``streetlib design``: a region in, connected georeferenced street layouts out."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "design",
+        help="design street layouts for a region (any size) and export them",
+        description="Conditions -> K synthesized layouts -> extracted, repaired graphs -> "
+        "GeoPackage + Shapefile + GeoJSON + preview per layout, and metrics.csv.",
+    )
+    parser.add_argument("--checkpoint", required=True, help="cGAN checkpoint (runs/NAME/cgan/last.pt)")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--recipe", help="recipe YAML giving the sources (with --bbox)")
+    source.add_argument("--conditions", help="directory with landuse.tif, population.tif, elevation.tif")
+    parser.add_argument("--bbox", help="west,south,east,north in degrees (with --recipe)")
+    parser.add_argument("--area", help="which recipe area's sources to use (default: the first)")
+    parser.add_argument("-n", type=int, default=4, help="number of layouts (default 4)")
+    parser.add_argument("--out", required=True, help="output directory")
+    parser.add_argument("--dropout", type=float, default=0.95, help="test-time dropout rate (paper: 0.95)")
+    parser.add_argument("--where", default="all", help="dropout blocks: all, structure, texture or names like res0,up1")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-repair", action="store_true", help="keep the extracted graph as is (paper fidelity)")
+    parser.add_argument("--device", default="cpu", help="auto, cpu or cuda")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    parser.set_defaults(func=run)
+
+
+def _bbox(text: str | None) -> tuple[float, float, float, float]:
+    from streetlib.errors import StreetlibError
+
+    if text is None:
+        raise StreetlibError("--recipe needs --bbox west,south,east,north (degrees)")
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 4:
+        raise StreetlibError(f"--bbox must be four numbers west,south,east,north, got {text!r}")
+    return values
+
+
+def run(args: argparse.Namespace) -> int:
+    from streetlib.config import load_recipe
+    from streetlib.design import design_region, load_conditions, region_conditions
+    from streetlib.synthesize import load_synthesizer
+
+    if args.recipe:
+        conditions = region_conditions(load_recipe(args.recipe), _bbox(args.bbox), area=args.area)
+    else:
+        conditions = load_conditions(args.conditions)
+    synth = load_synthesizer(args.checkpoint, device=args.device)
+    where = args.where if args.where in ("all", "structure", "texture") else args.where.split(",")
+    rows, cols = conditions.shape
+    print(f"region {cols} x {rows} px ({conditions.area_km2:.2f} km², {conditions.crs}); designing {args.n} layouts")
+    table = design_region(
+        synth, conditions, args.out, n=args.n, dropout=args.dropout, where=where, seed=args.seed,
+        repair=not args.no_repair, progress=not args.quiet,
+    )
+    columns = {
+        "vertex_count": ("vertices", "{:.0f}"),
+        "total_street_length_m": ("length km", "{:.1f}"),
+        "intersection_count": ("intersections", "{:.0f}"),
+        "dead_end_share": ("dead ends", "{:.0%}"),
+        "largest_component_length_share": ("largest comp.", "{:.0%}"),
+        "water_street_share": ("on water", "{:.1%}"),
+        "street_density_residential_km_per_km2": ("dens. resid.", "{:.1f}"),
+        "street_density_parkland_km_per_km2": ("dens. park", "{:.1f}"),
+        "population_street_spearman": ("rho(pop)", "{:+.2f}"),
+    }
+    present = [c for c in columns if c in table.columns]
+    print("layout      " + "  ".join(f"{columns[c][0]:>13}" for c in present))
+    for name, row in table.iterrows():
+        cells = []
+        for c in present:
+            value = row[c]
+            if c == "total_street_length_m":
+                value = value / 1000
+            cells.append(f"{'-' if value is None or (isinstance(value, float) and math.isnan(value)) else columns[c][1].format(value):>13}")
+        print(f"{name:<11} " + "  ".join(cells))
+    print(f"wrote {args.out}/design_XX.(gpkg|shp|geojson|tif|png) and metrics.csv")
+    return 0

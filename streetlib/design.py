@@ -1,0 +1,407 @@
+"""Design street networks for a region of any size: conditions in, georeferenced graphs out.
+
+``design_region`` is what ``streetlib design`` runs:
+
+1. **Conditions** for the region: from a recipe and a bbox (the data layer
+   rasterizes land use, population and elevation on one grid in the local
+   metric CRS; the real streets come along for comparison), or from a
+   conditions directory (``landuse.tif``, ``population.tif``,
+   ``elevation.tif`` on one grid, e.g. written by :func:`save_conditions`).
+2. **Synthesis, tile by tile.** The region is covered by overlapping windows
+   of the model's tile size (:mod:`streetlib.stitch`); memory is one window
+   plus two region-sized accumulators, so a 10 x 10 km region runs on a
+   laptop CPU. Dropout masks are drawn per *region* position, not per window
+   (:func:`region_dropout`): two windows that overlap see the same masks on
+   the same ground, so their outputs agree there, and the crossfade leaves no
+   seam for a street to stop dead at.
+3. **Extraction** of the stitched raster as one graph, then **connectivity
+   repair** (:mod:`streetlib.repair`), which the paper's method lacks.
+4. **Outputs** per layout: GeoPackage, Shapefile and GeoJSON (edges with
+   ``length`` and a ``road_class`` guess, nodes with ``degree``), a PNG/PDF
+   preview over land-use colours, and a metrics table against the real
+   streets of the region when they exist.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import math
+import types
+from pathlib import Path
+from typing import Any, Iterator, Sequence
+
+import networkx as nx
+import numpy as np
+import pandas as pd
+import rasterio
+import torch
+from rasterio.transform import Affine, from_origin
+
+from streetlib.errors import StreetlibError
+
+CONDITION_BANDS = {"landuse": "uint8", "population": "float32", "elevation": "float32"}
+
+
+# --------------------------------------------------------------------------- conditions
+
+
+@dataclasses.dataclass(frozen=True)
+class RegionConditions:
+    """Condition rasters of a region on one grid, plus its real streets when known."""
+
+    landuse: np.ndarray  # uint8 (H, W) codes of streetlib.legend
+    population: np.ndarray  # float32 (H, W) persons/km²
+    elevation: np.ndarray  # float32 (H, W) metres
+    transform: Affine
+    crs: str
+    streets: np.ndarray | None = None  # uint8 (H, W) 255 street: the real layout, if any
+    flags: tuple[str, ...] = ()
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.landuse.shape
+
+    @property
+    def resolution_m(self) -> float:
+        return abs(self.transform.a)
+
+    @property
+    def area_km2(self) -> float:
+        return self.shape[0] * self.shape[1] * self.resolution_m**2 / 1e6
+
+
+def region_conditions(recipe, bbox: Sequence[float], *, area: str | None = None) -> RegionConditions:
+    """Rasterize a recipe's sources over a bbox.
+
+    Parameters
+    ----------
+    recipe : :class:`streetlib.config.Recipe` giving sources, CRS, resolution, street width
+    bbox : (west, south, east, north) in degrees (EPSG:4326)
+    area : which recipe area's sources to use (default: the first)
+
+    Returns
+    -------
+    RegionConditions on the largest whole-pixel grid inside the bbox, in the
+    recipe's CRS (the local UTM zone by default).
+    """
+    from streetlib.dataset import rasterize_tile, read_area
+    from streetlib.tiles import Tile
+
+    west, south, east, north = (float(v) for v in bbox)
+    if not (-180 <= west < east <= 180 and -90 <= south < north <= 90):
+        raise StreetlibError(f"bbox must be west,south,east,north in degrees, got {tuple(bbox)}")
+    choices = {a.name: a for a in recipe.areas}
+    if area is not None and area not in choices:
+        raise StreetlibError(f"recipe has no area {area!r}; areas: {', '.join(choices)}")
+    source = choices[area] if area else recipe.areas[0]
+    context = read_area(recipe, dataclasses.replace(source, bbox=(west, south, east, north)))
+    minx, miny, maxx, maxy = context.bounds
+    res = recipe.resolution_m
+    rows, cols = int((maxy - miny) // res), int((maxx - minx) // res)
+    if min(rows, cols) < 8:
+        raise StreetlibError(f"bbox {tuple(bbox)} is only {cols} x {rows} px at {res} m; give a larger region")
+    # a square tile covering the region, cropped back: rasterize_tile works on square tiles
+    side = max(rows, cols)
+    tile = Tile(id="region", area=source.name, crs=context.crs, transform=from_origin(minx, maxy, res, res),
+                size_px=side, col=0, row=0)
+    bands = {name: band[:rows, :cols] for name, band in rasterize_tile(recipe, context, tile).items()}
+    flags = tuple(f"{k}:{v}" for k, v in context.flags.items() if v not in ("census", "dem"))
+    return RegionConditions(
+        landuse=bands["landuse"], population=bands["population"], elevation=bands["elevation"],
+        transform=tile.transform, crs=context.crs, streets=bands["streets"], flags=flags,
+    )
+
+
+def save_conditions(directory: str | Path, conditions: RegionConditions) -> list[Path]:
+    """Write ``landuse.tif``, ``population.tif``, ``elevation.tif`` (and ``streets.tif`` if known)."""
+    from streetlib.dataset import write_geotiff
+
+    directory = Path(directory)
+    written = []
+    bands = dict(CONDITION_BANDS, **({"streets": "uint8"} if conditions.streets is not None else {}))
+    for band, dtype in bands.items():
+        path = directory / f"{band}.tif"
+        write_geotiff(path, np.asarray(getattr(conditions, band)).astype(dtype), conditions.transform, conditions.crs)
+        written.append(path)
+    return written
+
+
+def load_conditions(directory: str | Path) -> RegionConditions:
+    """Read a conditions directory (see :func:`save_conditions`); the bands must share one grid."""
+    directory = Path(directory)
+    bands: dict[str, np.ndarray] = {}
+    grid = None
+    for band in (*CONDITION_BANDS, "streets"):
+        path = directory / f"{band}.tif"
+        if not path.is_file():
+            if band == "streets":
+                continue
+            raise StreetlibError(f"conditions directory {directory} has no {band}.tif (needs {', '.join(CONDITION_BANDS)}.tif)")
+        with rasterio.open(path) as src:
+            if src.crs is None:
+                raise StreetlibError(f"{path} has no CRS; conditions must be georeferenced in a metric CRS")
+            this = (src.transform, src.crs.to_string(), src.shape)
+            if grid is not None and this != grid:
+                raise StreetlibError(f"{path} is not on the same grid as {directory / 'landuse.tif'}")
+            grid = this
+            bands[band] = src.read(1)
+    transform, crs, _ = grid
+    return RegionConditions(
+        landuse=bands["landuse"].astype(np.uint8), population=bands["population"].astype(np.float32),
+        elevation=bands["elevation"].astype(np.float32), transform=transform, crs=crs, streets=bands.get("streets"),
+    )
+
+
+# --------------------------------------------------------------------------- synthesis
+
+
+def _hash_uniform(seed: int, layer: int, shape: tuple[int, int, int, int], offset: tuple[int, int]) -> torch.Tensor:
+    """Uniform [0, 1) numbers that depend only on (seed, layer, channel, region row, region col).
+
+    A small integer hash (xor-shift-multiply rounds kept below 2**31, so int64
+    never overflows) evaluated on the region coordinates of every element.
+    """
+    batch, channels, height, width = shape
+    c = torch.arange(channels, dtype=torch.int64).view(1, channels, 1, 1)
+    y = (torch.arange(height, dtype=torch.int64) + offset[0]).view(1, 1, height, 1)
+    x = (torch.arange(width, dtype=torch.int64) + offset[1]).view(1, 1, 1, width)
+    b = torch.arange(batch, dtype=torch.int64).view(batch, 1, 1, 1)
+    h = (seed * 73856093 + layer * 19349663 + b * 83492791) & 0x7FFFFFFF
+    h = (h ^ (c * 2654435 + 12345)) & 0x7FFFFFFF
+    h = (h ^ (y * 40503 + 7)) & 0x7FFFFFFF
+    h = (h * 1103515245 + 12345) & 0x7FFFFFFF
+    h = (h ^ (x * 69069 + 1)) & 0x7FFFFFFF
+    for _ in range(3):
+        h = ((h ^ (h >> 15)) * 0x2C1B3C6D) & 0x7FFFFFFF
+        h = ((h ^ (h >> 12)) * 0x297A2D39) & 0x7FFFFFFF
+    return (h ^ (h >> 15)).to(torch.float64) / float(2**31)
+
+
+@contextlib.contextmanager
+def region_dropout(generator, window_px: int, origin_px: tuple[int, int], seed: int) -> Iterator[None]:
+    """Make the generator's active dropout layers draw masks by region position.
+
+    Inside the context, a dropout layer of spatial size (h, w) in a window
+    of ``window_px`` whose top-left pixel is ``origin_px`` of the region keeps
+    an element where a hash of (seed, layer, channel, region position) is at
+    least its rate. Use it inside ``generator.sampling(...)``, which chooses
+    the layers and rates; ``origin_px`` must be a multiple of every layer's
+    downsampling factor.
+    """
+    layers = list(generator.dropout_layers().values())
+    saved = [layer.__dict__.get("forward") for layer in layers]
+
+    def masked_forward(layer, x, index):
+        if not (layer.forced and layer.p > 0):
+            return x
+        factor = window_px // x.shape[-1]
+        if origin_px[0] % factor or origin_px[1] % factor:
+            raise StreetlibError(f"window origin {origin_px} is not a multiple of the layer factor {factor}")
+        offset = (origin_px[0] // factor, origin_px[1] // factor)
+        keep = _hash_uniform(seed, index, tuple(x.shape), offset) >= layer.p
+        return x * keep.to(device=x.device, dtype=x.dtype) / (1.0 - layer.p)
+
+    try:
+        for index, layer in enumerate(layers):
+            layer.forward = types.MethodType(lambda self, x, i=index: masked_forward(self, x, i), layer)
+        yield
+    finally:
+        for layer, forward in zip(layers, saved):
+            if forward is None:
+                layer.__dict__.pop("forward", None)
+            else:
+                layer.forward = forward
+
+
+def synthesize_region(
+    synth,
+    conditions: RegionConditions,
+    *,
+    n: int = 1,
+    dropout: float = 0.95,
+    where: str | Sequence[str] = "all",
+    seed: int = 0,
+    overlap_px: int | None = None,
+    window_px: int | None = None,
+    progress: bool = True,
+) -> np.ndarray:
+    """Street rasters for a region of any size, generated window by window.
+
+    Parameters
+    ----------
+    synth : a loaded :class:`streetlib.synthesize.Synthesizer`
+    conditions : the region's condition rasters
+    n : number of layouts
+    dropout, where : the paper's test-time dropout (see :func:`streetlib.synthesize.synthesize`)
+    seed : layout ``k`` uses seed ``seed + k``
+    overlap_px : window overlap; default a quarter of the window, rounded to the model's step
+    window_px : window side; default the model's tile size. A window as large as
+        the region runs it in one pass (the reference the tests compare against)
+
+    Returns
+    -------
+    uint8 array (n, H, W), 0..255, > 127 street, on the conditions' grid.
+    """
+    from streetlib.nn.autoencoder import SCALE
+    from streetlib.stitch import stitch
+
+    step = SCALE * 2**synth.profile.generator.down_blocks
+    window = window_px or synth.profile.tile_size_px
+    if window % step:
+        raise StreetlibError(f"window_px must be a multiple of {step}, got {window}")
+    if overlap_px is None:
+        overlap_px = max(step, (window // 4) // step * step)
+    if overlap_px % step or not 0 <= overlap_px < window:
+        raise StreetlibError(f"overlap_px must be a multiple of {step} below the tile size {window}, got {overlap_px}")
+    rows, cols = conditions.shape
+    # pad to whole steps and at least one window; reflect keeps the conditions plausible at the rim
+    height = max(window, math.ceil(rows / step) * step)
+    width = max(window, math.ceil(cols / step) * step)
+    pad = ((0, height - rows), (0, width - cols))
+    mode = "reflect" if rows > height - rows and cols > width - cols else "edge"
+    bands = {b: np.pad(getattr(conditions, b), pad, mode=mode) for b in CONDITION_BANDS}
+    encoded = synth.encode({**bands, "resolution_m": conditions.resolution_m}).to(synth.device)
+    out = np.zeros((n, rows, cols), dtype=np.uint8)
+    for k in range(n):
+        def sample(row0: int, col0: int, k=k) -> np.ndarray:
+            x = encoded[:, row0 : row0 + window, col0 : col0 + window].unsqueeze(0)
+            with torch.no_grad(), synth.generator.sampling(dropout, where if dropout > 0 else "none"):
+                with region_dropout(synth.generator, window, (row0, col0), seed + k):
+                    y = synth.generator(synth.encoder(x)).float()
+            return ((y[0, 0].cpu().numpy() + 1.0) / 2.0).clip(0.0, 1.0)
+
+        blended = stitch((height, width), window, overlap_px, sample, progress=progress)
+        out[k] = np.round(blended[:rows, :cols] * 255).astype(np.uint8)
+    return out
+
+
+# --------------------------------------------------------------------------- graphs
+
+
+ROAD_CLASSES = (("primary", 0.05), ("secondary", 0.15), ("tertiary", 0.30))
+
+
+def guess_road_classes(G: nx.Graph, *, seed: int = 0, sources: int = 200) -> dict[tuple, str]:
+    """A road class per edge from how much through traffic the layout routes over it.
+
+    A designed raster says nothing about road classes, so the guess ranks
+    edges by length-weighted edge betweenness (shortest paths from up to
+    ``sources`` seeded random vertices): the top 5 % of street length is
+    ``primary``, the next 10 % ``secondary``, the next 15 % ``tertiary``, the
+    rest ``residential``. It is a guess, labelled as such in the outputs.
+    """
+    if G.number_of_edges() == 0:
+        return {}
+    k = min(sources, G.number_of_nodes())
+    centrality = nx.edge_betweenness_centrality(G, k=k, weight="length", seed=seed)
+    ranked = sorted(G.edges, key=lambda e: centrality.get(e, centrality.get((e[1], e[0]), 0.0)), reverse=True)
+    total = sum(G.edges[e]["length"] for e in ranked) or 1.0
+    classes, running = {}, 0.0
+    for edge in ranked:
+        share = running / total
+        classes[edge] = next((name for name, upto in ROAD_CLASSES if share < upto), "residential")
+        running += G.edges[edge]["length"]
+    return classes
+
+
+def layout_graph(
+    raster: np.ndarray, conditions: RegionConditions, *, repair: bool = True, method: str = "streetlib"
+) -> tuple[nx.Graph, dict[str, float]]:
+    """Extract (and optionally repair) the graph of one designed raster.
+
+    Returns
+    -------
+    (graph, info): the graph in the conditions' CRS, edges with ``length``,
+    ``geometry``, ``road_class`` (a guess); info holds the largest-component
+    share of street length before and after repair.
+    """
+    from streetlib.extract import extract_graph
+    from streetlib.metrics import largest_component_length_share
+    from streetlib.repair import repair_connectivity, water_geometry
+
+    G = extract_graph(raster, transform=conditions.transform, crs=conditions.crs, method=method)
+    G = nx.Graph(G) if G.is_multigraph() else G
+    info = {"lcc_share_extracted": float(largest_component_length_share(G)) if G.number_of_edges() else float("nan")}
+    if repair and G.number_of_edges():
+        G = repair_connectivity(G, water=water_geometry(conditions.landuse, conditions.transform))
+    info["lcc_share"] = float(largest_component_length_share(G)) if G.number_of_edges() else float("nan")
+    for edge, name in guess_road_classes(G).items():
+        G.edges[edge]["road_class"] = name
+    for node in G.nodes:
+        G.nodes[node]["degree"] = G.degree(node)
+    G.graph["crs"] = conditions.crs
+    return G, info
+
+
+def layout_summary(G: nx.Graph, raster: np.ndarray, conditions: RegionConditions) -> dict[str, float]:
+    """The paper's metrics, extras and condition adherence of one layout, as one row."""
+    import warnings
+
+    from streetlib.adherence import condition_adherence
+    from streetlib.metrics import MetricWarning, layout_extras, layout_metrics
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MetricWarning)
+        row: dict[str, float] = dict(layout_metrics(G, area_km2=conditions.area_km2))
+        row.update(layout_extras(G))
+        row.update(
+            condition_adherence(
+                raster, landuse=conditions.landuse, population=conditions.population,
+                elevation=None if "elevation:missing" in conditions.flags else conditions.elevation,
+                resolution_m=conditions.resolution_m,
+            )
+        )
+    return row
+
+
+def design_region(
+    synth,
+    conditions: RegionConditions,
+    out_dir: str | Path,
+    *,
+    n: int = 4,
+    dropout: float = 0.95,
+    where: str | Sequence[str] = "all",
+    seed: int = 0,
+    repair: bool = True,
+    progress: bool = True,
+) -> pd.DataFrame:
+    """Design ``n`` layouts for a region and write them (see the module docstring).
+
+    Writes into ``out_dir``: ``design_XX.gpkg`` (layers ``edges``, ``nodes``),
+    ``design_XX.shp`` (+ ``design_XX_nodes.shp``), ``design_XX.geojson`` (+
+    ``_nodes``), ``design_XX.tif`` (the raster, georeferenced),
+    ``design_XX.png``/``.pdf`` (preview), ``conditions/`` and ``metrics.csv``
+    (one row per design, plus ``real`` when the region's real streets are known).
+
+    Returns
+    -------
+    DataFrame, the metrics table.
+    """
+    from streetlib.dataset import write_geotiff
+    from streetlib.extract import extract_graph
+    from streetlib.graph import save_graph
+    from streetlib.plot import plot_design, save_figure
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    save_conditions(out / "conditions", conditions)
+    rasters = synthesize_region(synth, conditions, n=n, dropout=dropout, where=where, seed=seed, progress=progress)
+    rows = []
+    if conditions.streets is not None and conditions.streets.any():
+        real = extract_graph(conditions.streets, transform=conditions.transform, crs=conditions.crs)
+        rows.append({"layout": "real", **layout_summary(real, conditions.streets, conditions)})
+    for k, raster in enumerate(rasters):
+        stem = f"design_{k:02d}"
+        G, info = layout_graph(raster, conditions, repair=repair)
+        write_geotiff(out / f"{stem}.tif", raster, conditions.transform, conditions.crs)
+        for suffix in (".gpkg", ".shp", ".geojson"):
+            save_graph(G, out / f"{stem}{suffix}")
+        save_figure(plot_design(raster, G, conditions.landuse, conditions.transform, title=stem), out / f"{stem}.png")
+        rows.append({"layout": stem, **info, **layout_summary(G, raster, conditions)})
+    table = pd.DataFrame(rows).set_index("layout")
+    tmp = out / "metrics.csv.tmp"
+    table.to_csv(tmp)
+    tmp.replace(out / "metrics.csv")
+    return table
