@@ -167,3 +167,53 @@ def plot_metric_distributions(
     axes.ravel()[0].legend(fontsize="small", frameon=False)
     fig.tight_layout()
     return fig
+
+
+#: line widths and colours of guessed road classes in design previews
+ROAD_CLASS_STYLE = {
+    "primary": ("#000000", 2.2),
+    "secondary": ("#222222", 1.6),
+    "tertiary": ("#333333", 1.1),
+    "residential": ("#444444", 0.7),
+}
+
+
+def plot_design(raster: np.ndarray, G, landuse: np.ndarray, transform, *, title: str = "") -> Figure:
+    """A designed layout: the raster over land-use colours (left) and its street graph (right).
+
+    Parameters
+    ----------
+    raster : uint8 (H, W), > 127 street
+    G : street graph in the raster's CRS; edges may carry ``road_class`` and ``repair``
+    landuse : uint8 (H, W) land-use codes on the same grid
+    transform : the grid's affine transform (for axes in CRS metres)
+    """
+    rows, cols = raster.shape
+    west, north = transform.c, transform.f
+    extent = (west, west + cols * transform.a, north + rows * transform.e, north)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6 * rows / max(cols, 1) + 0.8), squeeze=False)
+    left, right = axes[0]
+    left.imshow(streets_over_land_use(raster, landuse), extent=extent, interpolation="nearest")
+    left.set_title(f"{title} raster over land use", fontsize=9)
+    right.imshow(legend.land_use_rgb(landuse), extent=extent, interpolation="nearest", alpha=0.6)
+    for u, v, data in G.edges(data=True):
+        geometry = data.get("geometry")
+        if geometry is None:
+            continue
+        xs, ys = geometry.xy
+        colour, width = ROAD_CLASS_STYLE.get(data.get("road_class"), ("#444444", 0.7))
+        if data.get("repair"):
+            colour = "#d62728" if data.get("over_water") else "#9467bd"
+        right.plot(xs, ys, color=colour, linewidth=width, solid_capstyle="round")
+    right.set_title(f"{title} graph: {G.number_of_nodes()} vertices, {G.number_of_edges()} edges "
+                    "(purple: repair links, red: over water)", fontsize=9)
+    for ax in (left, right):
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+        ax.set_aspect("equal")
+        ax.ticklabel_format(useOffset=False, style="plain")
+        ax.tick_params(labelsize=7)
+        ax.set_xlabel("x (m)", fontsize=8)
+    fig.legend(handles=land_use_legend_handles(landuse), loc="lower center", ncol=6, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return fig
