@@ -215,13 +215,6 @@ def _as_geometry(value: Any) -> Any:
     return None
 
 
-def _coordinate(data: Mapping[str, Any], key: str) -> float:
-    try:
-        return float(data[key])
-    except (KeyError, TypeError, ValueError):
-        return math.nan
-
-
 def _float_array(values: list[Any]) -> np.ndarray:
     """Floats of a list of attribute values; None or unparsable entries become NaN."""
     try:
