@@ -224,6 +224,7 @@ def synthesize_region(
     seed: int = 0,
     overlap_px: int | None = None,
     window_px: int | None = None,
+    region_masks: bool = True,
     progress: bool = True,
 ) -> np.ndarray:
     """Street rasters for a region of any size, generated window by window.
@@ -238,6 +239,9 @@ def synthesize_region(
     overlap_px : window overlap; default a quarter of the window, rounded to the model's step
     window_px : window side; default the model's tile size. A window as large as
         the region runs it in one pass (the reference the tests compare against)
+    region_masks : draw dropout masks by region position (:func:`region_dropout`);
+        False draws them independently per window (the naive baseline, which
+        leaves seams where neighbouring windows disagree)
 
     Returns
     -------
@@ -266,8 +270,10 @@ def synthesize_region(
     for k in range(n):
         def sample(row0: int, col0: int, k=k) -> np.ndarray:
             x = encoded[:, row0 : row0 + window, col0 : col0 + window].unsqueeze(0)
-            with torch.no_grad(), synth.generator.sampling(dropout, where if dropout > 0 else "none"):
-                with region_dropout(synth.generator, window, (row0, col0), seed + k):
+            masks = torch.Generator(device=synth.device).manual_seed((seed + k) * 1_000_003 + row0 * 7919 + col0)
+            with torch.no_grad(), synth.generator.sampling(dropout, where if dropout > 0 else "none", masks):
+                positional = region_dropout(synth.generator, window, (row0, col0), seed + k)
+                with positional if region_masks else contextlib.nullcontext():
                     y = synth.generator(synth.encoder(x)).float()
             return ((y[0, 0].cpu().numpy() + 1.0) / 2.0).clip(0.0, 1.0)
 

@@ -19,10 +19,15 @@ Two passes:
    main component's streets, at most ``max_link_m`` long, preferring links
    that cross no water and no other street; only where no dry link exists is
    the shortest link over water used (a bridge), if ``allow_water_bridges``.
+   This runs as Borůvka rounds (every small component proposes its best link
+   to any other component, proposals are applied shortest first), so a layout
+   in hundreds of pieces is joined in a few rounds rather than one piece at a
+   time.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import networkx as nx
@@ -174,63 +179,97 @@ def _join_dead_ends(H: nx.Graph, water, reach_m: float) -> None:
         edges, tree = _edge_index(H)
 
 
-def _length(H: nx.Graph, nodes) -> float:
-    return float(sum(d.get("length", 0.0) for _, _, d in H.subgraph(nodes).edges(data=True)))
-
-
 def _bridge_components(H: nx.Graph, water, target_share: float, max_link_m: float, allow_water: bool) -> None:
+    """Borůvka rounds: every component but the largest proposes its best link to another
+    component; proposals are applied shortest first (merging components as in Kruskal)
+    until the largest component holds ``target_share`` of the street length."""
     while True:
-        total = _length(H, H.nodes)  # links count as streets: the share is of the repaired total
-        components = sorted(nx.connected_components(H), key=lambda c: _length(H, c), reverse=True)
-        if total <= 0 or len(components) < 2 or _length(H, components[0]) >= target_share * total:
+        labels, lengths = _components(H)
+        total = float(lengths.sum())  # links count as streets: the share is of the repaired total
+        if total <= 0 or len(lengths) < 2 or lengths.max() >= target_share * total:
             return
-        main = components[0]
-        main_edges = [(u, v) for u, v in H.subgraph(main).edges if u != v]
-        if not main_edges:
+        proposals = _proposals(H, labels, lengths, water, max_link_m, allow_water)
+        if not proposals:
             return
-        tree = shapely.STRtree([_geometry(H, u, v) for u, v in main_edges])
-        main_geometry = shapely.union_all([_geometry(H, u, v) for u, v in H.edges if u != v])
-        joined = False
-        for component in components[1:]:
-            link = _best_link(H, component, main_edges, tree, main_geometry, water, max_link_m, allow_water)
-            if link is None:
+        parent = list(range(len(lengths)))
+
+        def find(i: int) -> int:
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        merged = lengths.astype(float).copy()
+        for _, a, b, node, edge, point, wet in sorted(proposals, key=lambda p: p[0]):
+            ra, rb = find(a), find(b)
+            if ra == rb or not H.has_edge(*edge):  # already joined, or the edge was split this round
                 continue
-            node, edge, point, wet = link
             target = _attach(H, edge, point)
             _add_link(H, node, target, "bridge", over_water=wet)
-            joined = True
-            break
-        if not joined:
-            return
+            parent[rb] = ra
+            merged[ra] += merged[rb] + Point(_xy(H, node)).distance(point)
+            if merged[ra] >= target_share * (total + 0.0):
+                break
 
 
-def _best_link(H, component, main_edges, tree, streets, water, max_link_m, allow_water):
-    """The best link from a vertex of ``component`` to the main component's streets.
+def _components(H: nx.Graph) -> tuple[dict, np.ndarray]:
+    """Component label per node and street length per component."""
+    labels, lengths = {}, []
+    for index, nodes in enumerate(nx.connected_components(H)):
+        for node in nodes:
+            labels[node] = index
+        lengths.append(sum(d.get("length", 0.0) for _, _, d in H.edges(nodes, data=True)))
+    return labels, np.asarray(lengths, dtype=float)
 
-    Among links at most ``max_link_m`` long, shortest first: one that crosses
-    neither water nor another street; else one that crosses a street (not
-    water); else, if allowed, one over water. ``None`` when there is none.
-    Returns (vertex, main edge, point on it, crosses water).
+
+def _proposals(H, labels, lengths, water, max_link_m, allow_water) -> list[tuple]:
+    """Per component (the largest excluded), its best link to a street of another component.
+
+    Best: shortest among links that cross neither water nor another street;
+    else the shortest that crosses a street; else, if allowed, the shortest over
+    water. Returns (length, component, other component, vertex, edge, point, wet).
     """
-    candidates = []
-    for node in component:
-        origin = Point(_xy(H, node))
-        for index in tree.query(origin.buffer(max_link_m)):
-            line = tree.geometries[index]
+    edges = [(u, v) for u, v in H.edges if u != v]
+    if not edges:
+        return []
+    geometries = np.array([_geometry(H, u, v) for u, v in edges], dtype=object)
+    edge_label = np.array([labels[u] for u, _ in edges])
+    tree = shapely.STRtree(geometries)
+    largest = int(np.argmax(lengths))
+    # isolated vertices carry no street: they are not worth a link
+    nodes = [n for n in H.nodes if labels[n] != largest and lengths[labels[n]] > 0]
+    if not nodes:
+        return []
+    points = shapely.points([_xy(H, n) for n in nodes])
+    node_index, edge_index = tree.query(points, predicate="dwithin", distance=max_link_m)
+    node_label = np.array([labels[n] for n in nodes])
+    other = edge_label[edge_index] != node_label[node_index]
+    node_index, edge_index = node_index[other], edge_index[other]
+    if not len(node_index):
+        return []
+    distance = shapely.distance(points[node_index], geometries[edge_index])
+    order = np.lexsort((distance, node_label[node_index]))
+    proposals = []
+    for component, group in itertools.groupby(order, key=lambda i: node_label[node_index[i]]):
+        crossing_street = over_water = None
+        for i in itertools.islice(group, 64):  # the 64 shortest candidates of this component
+            node, edge = nodes[node_index[i]], edges[edge_index[i]]
+            line = geometries[edge_index[i]]
+            origin = points[node_index[i]]
             point = line.interpolate(line.project(origin))
-            distance = origin.distance(point)
-            if distance <= max_link_m:
-                candidates.append((distance, node, main_edges[index], point))
-    candidates.sort(key=lambda c: c[0])
-    crossing_street = over_water = None
-    for _, node, edge, point in candidates:
-        origin = Point(_xy(H, node))
-        link = LineString([origin, point])
-        if _crosses(link, water):
-            over_water = over_water or (node, edge, point, True)
-            continue
-        interior = link.difference(origin.buffer(0.5)).difference(point.buffer(0.5))
-        if interior.is_empty or not streets.intersects(interior):
-            return node, edge, point, False
-        crossing_street = crossing_street or (node, edge, point, False)
-    return crossing_street or (over_water if allow_water else None)
+            link = LineString([origin, point])
+            candidate = (float(distance[i]), int(component), int(edge_label[edge_index[i]]), node, edge, point)
+            if _crosses(link, water):
+                over_water = over_water or (*candidate, True)
+                continue
+            interior = link.difference(origin.buffer(0.5)).difference(point.buffer(0.5))
+            crossed = tree.query(interior, predicate="intersects") if not interior.is_empty else []
+            if len(crossed) == 0:
+                proposals.append((*candidate, False))
+                break
+            crossing_street = crossing_street or (*candidate, False)
+        else:
+            fallback = crossing_street or (over_water if allow_water else None)
+            if fallback is not None:
+                proposals.append(fallback)
+    return proposals
