@@ -55,12 +55,21 @@ data: $(DATA_DIR)/manifest.json  ## build the dataset of RECIPE (default: the of
 # remade when its notebook, its inputs or the package code it drives change.
 # $(NB_OUT)/.parameters holds the variables below; it is rewritten only when they
 # change, so switching RECIPE/PROFILE/... reruns the stages and nothing else does.
+# 02 and 03 train (-p train True) only when what training reads changed (data,
+# profile, model code, training variables; $? below) or the checkpoint is missing;
+# a change to a notebook or to plotting code reruns them with -p train False.
 NB_RUN     := $(BIN)/python -m streetlib.notebook run
 NB_PARAMS  := $(NB_OUT)/.parameters
-NB_CONFIG  := recipe=$(RECIPE) profile=$(PROFILE_FILE) data=$(DATA_DIR) run=$(RUN_DIR) figures=$(FIGURES) device=$(DEVICE) seed=$(SEED) samples=$(SAMPLES)
+NB_TRAIN   := $(NB_OUT)/.train-parameters
+TRAIN_CONFIG := profile=$(PROFILE_FILE) data=$(DATA_DIR) run=$(RUN_DIR) device=$(DEVICE)$(if $(AE_STEPS), ae_steps=$(AE_STEPS))$(if $(CGAN_STEPS), cgan_steps=$(CGAN_STEPS))
+NB_CONFIG  := recipe=$(RECIPE) $(TRAIN_CONFIG) figures=$(FIGURES) seed=$(SEED) samples=$(SAMPLES)
 NB_COMMON  := $(STAMP) $(NB_PARAMS) streetlib/notebook.py streetlib/plot.py streetlib/legend.py
 NB_MODEL   := $(PROFILE_FILE) $(wildcard streetlib/train.py streetlib/encoding.py streetlib/nn/*.py)
 NB_SYNTH   := $(wildcard streetlib/synthesize.py)
+AE_CKPT    := $(RUN_DIR)/autoencoder/best.pt
+CGAN_CKPT  := $(RUN_DIR)/cgan/last.pt
+AE_TRAIN_DEPS   := $(DATA_DIR)/manifest.json $(NB_MODEL) $(NB_TRAIN)
+CGAN_TRAIN_DEPS := $(AE_CKPT) $(NB_MODEL) $(NB_TRAIN)
 NOTEBOOKS  := 01_dataset 02_autoencoder 03_cgan 04_extraction 05_statistics 06_visual
 EXECUTED   := $(NOTEBOOKS:%=$(NB_OUT)/%.ipynb)
 P_BASE     := -p data_dir $(DATA_DIR) -p figures_dir $(FIGURES)
@@ -68,27 +77,37 @@ P_DATA     := $(P_BASE) -p recipe $(RECIPE) -p seed $(SEED)
 P_MODEL    := $(P_BASE) -p profile $(PROFILE_FILE) -p run_dir $(RUN_DIR) -p device $(DEVICE)
 P_CGAN     := $(P_MODEL) -p n_samples $(SAMPLES)
 P_SAMPLES  := $(P_CGAN) -p seed $(SEED)
+# True when a training input is newer than the stage (or the stage/checkpoint is missing)
+train_flag = $(if $(filter $(1),$?)$(if $(wildcard $(2)),,missing),True,False)
 
 $(NB_PARAMS): FORCE
 	@mkdir -p $(@D)
 	@echo '$(NB_CONFIG)' | cmp -s - $@ 2>/dev/null || echo '$(NB_CONFIG)' > $@
 
+$(NB_TRAIN): FORCE
+	@mkdir -p $(@D)
+	@echo '$(TRAIN_CONFIG)' | cmp -s - $@ 2>/dev/null || echo '$(TRAIN_CONFIG)' > $@
+
 $(NB_OUT)/01_dataset.ipynb: notebooks/01_dataset.ipynb $(DATA_DIR)/manifest.json $(NB_COMMON)
 	$(NB_RUN) $< $@ $(P_DATA)
 
-$(NB_OUT)/02_autoencoder.ipynb: notebooks/02_autoencoder.ipynb $(DATA_DIR)/manifest.json $(NB_COMMON) $(NB_MODEL)
-	$(NB_RUN) $< $@ $(P_MODEL)
+$(NB_OUT)/02_autoencoder.ipynb: notebooks/02_autoencoder.ipynb $(NB_COMMON) $(AE_TRAIN_DEPS)
+	$(NB_RUN) $< $@ $(P_MODEL) -p train $(call train_flag,$(AE_TRAIN_DEPS),$(AE_CKPT))$(if $(AE_STEPS), -p steps $(AE_STEPS))
 
-$(NB_OUT)/03_cgan.ipynb: notebooks/03_cgan.ipynb $(NB_OUT)/02_autoencoder.ipynb $(NB_COMMON) $(NB_MODEL) $(NB_SYNTH)
-	$(NB_RUN) $< $@ $(P_CGAN)
+# the checkpoints are made by the stages above/below; these empty rules only order them
+$(AE_CKPT): $(NB_OUT)/02_autoencoder.ipynb ;
+$(CGAN_CKPT): $(NB_OUT)/03_cgan.ipynb ;
 
-$(NB_OUT)/04_extraction.ipynb: notebooks/04_extraction.ipynb $(NB_OUT)/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py)
+$(NB_OUT)/03_cgan.ipynb: notebooks/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(CGAN_TRAIN_DEPS)
+	$(NB_RUN) $< $@ $(P_CGAN) -p train $(call train_flag,$(CGAN_TRAIN_DEPS),$(CGAN_CKPT))$(if $(CGAN_STEPS), -p steps $(CGAN_STEPS))
+
+$(NB_OUT)/04_extraction.ipynb: notebooks/04_extraction.ipynb $(CGAN_CKPT) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py streetlib/evaluate.py)
 	$(NB_RUN) $< $@ $(P_SAMPLES)
 
-$(NB_OUT)/05_statistics.ipynb: notebooks/05_statistics.ipynb $(NB_OUT)/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/metrics.py streetlib/adherence.py)
+$(NB_OUT)/05_statistics.ipynb: notebooks/05_statistics.ipynb $(CGAN_CKPT) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/metrics.py streetlib/adherence.py streetlib/repair.py)
 	$(NB_RUN) $< $@ $(P_SAMPLES)
 
-$(NB_OUT)/06_visual.ipynb: notebooks/06_visual.ipynb $(NB_OUT)/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py)
+$(NB_OUT)/06_visual.ipynb: notebooks/06_visual.ipynb $(CGAN_CKPT) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py)
 	$(NB_RUN) $< $@ $(P_SAMPLES)
 
 # stage shortcuts: make 01_dataset ... make 06_visual
@@ -101,7 +120,7 @@ reproduce: $(EXECUTED)  ## the paper's pipeline and figures, offline on the samp
 	@echo "reproduce: executed notebooks in $(NB_OUT)/, figures in $(FIGURES)/ (PNG + PDF), run in $(RUN_DIR)/"
 
 figures: $(STAMP) $(DATA_DIR)/manifest.json  ## regenerate every figure from an existing run, without training
-	@test -e $(RUN_DIR)/cgan/last.pt || { echo "figures: no trained run in $(RUN_DIR); run make reproduce first"; exit 1; }
+	@test -e $(CGAN_CKPT) || { echo "figures: no trained run in $(RUN_DIR); run make reproduce first"; exit 1; }
 	$(NB_RUN) notebooks/01_dataset.ipynb $(NB_OUT)/figures/01_dataset.ipynb $(P_DATA)
 	$(NB_RUN) notebooks/02_autoencoder.ipynb $(NB_OUT)/figures/02_autoencoder.ipynb $(P_MODEL) -p train False
 	$(NB_RUN) notebooks/03_cgan.ipynb $(NB_OUT)/figures/03_cgan.ipynb $(P_CGAN) -p train False

@@ -34,6 +34,9 @@ from typing import Any
 __all__ = [
     "KERNEL",
     "build_report",
+    "draw_graph",
+    "osm_tile_graphs",
+    "plot_extraction_steps",
     "plot_image_files",
     "plot_losses",
     "plot_reconstructions",
@@ -57,7 +60,7 @@ TEXT_FORMAT = "py:percent"
 # --------------------------------------------------------------------------- inside a notebook
 
 
-def show(fig, name: str | None = None, *, figures_dir: str | Path | None = "figures", dpi: int = 150) -> list[Path]:
+def show(fig, name: str | None = None, *, figures_dir: str | Path | None = "figures", dpi: int = 150) -> None:
     """Save ``fig`` as ``figures_dir/name.png`` and ``.pdf``, display it inline, close it.
 
     With ``name`` or ``figures_dir`` None the figure is only displayed. The PNG
@@ -80,7 +83,6 @@ def show(fig, name: str | None = None, *, figures_dir: str | Path | None = "figu
         data = buffer.getvalue()
     plt.close(fig)
     _display_png(data)
-    return written
 
 
 def show_table(table, *, caption: str | None = None, precision: int = 3) -> None:
@@ -226,6 +228,194 @@ def plot_sample_rows(rows: Sequence[Mapping[str, Any]], *, max_samples: int = 5,
     fig.legend(handles=land_use_legend_handles(codes), loc="lower center", ncol=6, fontsize=7, frameon=False)
     fig.tight_layout(rect=(0, 0.06 if len(rows) < 3 else 0.03, 1, 1))
     return fig
+
+
+def _pixel_segments(rc_a, rc_b):
+    import numpy as np
+
+    # (row, col) pairs -> segments in image coordinates (x = col, y = row)
+    return np.stack([np.asarray(rc_a)[:, ::-1], np.asarray(rc_b)[:, ::-1]], axis=1)
+
+
+def _street_edge_paths(edges) -> list:
+    return [edges.coords[edges.ptr[i]:edges.ptr[i + 1]][:, ::-1] for i in range(len(edges.u))]
+
+
+def plot_extraction_steps(steps, *, image=None, landuse=None, title: str = ""):
+    """The paper's extraction figure, (a)-(f), from :func:`streetlib.extract.extract_steps`.
+
+    Panels: the input image (over land use when given), (a) the skeleton, (b) the
+    vertex pixels of the paper's three rules (red) on it, (c) the graph G_s that
+    joins adjacent vertices, (d) G_s after dropping the longest edge of every corner
+    triangle, (e) after removing redundant vertices and merging their edges (pixel
+    paths), (f) the final georeferenced graph (drawn in pixel coordinates of the tile).
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.collections import LineCollection
+
+    from streetlib.plot import streets_over_land_use
+
+    sk = steps.skeleton
+    rows, cols = sk.shape
+    panels = 7 if image is not None else 6
+    ncols = 4 if panels == 7 else 3
+    fig, axes = plt.subplots(2, ncols, figsize=(3.2 * ncols, 6.6), squeeze=False)
+    axes = list(axes.ravel())
+    for ax in axes:
+        ax.set_xticks([])
+        ax.set_yticks([])
+    if panels == 7:
+        ax = axes.pop(0)
+        shown = streets_over_land_use(image, landuse) if landuse is not None else image
+        ax.imshow(shown, cmap=None if landuse is not None else "gray", interpolation="nearest")
+        ax.set_title("input street image", fontsize=9)
+    for ax in axes[6:]:
+        ax.set_axis_off()
+    background = np.where(sk, 0.0, 1.0)  # the paper draws streets black on white
+
+    def base(ax, label, faint=False):
+        ax.imshow(np.where(sk, 0.75, 1.0) if faint else background, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+        ax.set_title(label, fontsize=9)
+        ax.set_xlim(-0.5, cols - 0.5)
+        ax.set_ylim(rows - 0.5, -0.5)
+
+    def vertex_graph(ax, pg, label):
+        base(ax, label, faint=True)
+        g = pg.vertex_graph()
+        if len(g.u):
+            ax.add_collection(LineCollection(_pixel_segments(g.node_rc[g.u], g.node_rc[g.v]), colors="k", linewidths=0.8))
+        ax.plot(g.node_rc[:, 1], g.node_rc[:, 0], ".", color="tab:red", markersize=2)
+        return g
+
+    base(axes[0], f"(a) skeleton: {int(sk.sum())} px")
+    pg = steps.pixel_graph
+    base(axes[1], f"(b) vertices: {int(pg.vertex.sum())}")
+    vx = pg.rc[pg.vertex]
+    axes[1].plot(vx[:, 1], vx[:, 0], ".", color="tab:red", markersize=2)
+    g = vertex_graph(axes[2], pg, "")
+    axes[2].set_title(f"(c) G_s: {len(g.u)} edges", fontsize=9)
+    g = vertex_graph(axes[3], steps.triangles_removed, "")
+    axes[3].set_title(f"(d) corner triangles removed: {len(g.u)} edges", fontsize=9)
+    merged = steps.merged
+    base(axes[4], "", faint=True)
+    if hasattr(merged, "coords"):
+        paths, nodes = _street_edge_paths(merged), merged.node_rc
+    else:  # a pixel-unit MultiGraph
+        paths = [np.asarray(d["pts"])[:, ::-1] for *_, d in merged.edges(data=True)]
+        nodes = np.array([d["rc"] for _, d in merged.nodes(data=True)]).reshape(-1, 2)
+    if paths:
+        axes[4].add_collection(LineCollection(paths, colors="k", linewidths=0.8))
+    axes[4].plot(nodes[:, 1], nodes[:, 0], ".", color="tab:red", markersize=3)
+    axes[4].set_title(f"(e) redundant vertices merged: {len(nodes)} vertices", fontsize=9)
+    G = steps.graph
+    inverse = ~steps.transform
+    base(axes[5], "", faint=True)
+    lines = []
+    for *_, d in G.edges(data=True):
+        xy = np.asarray(d["geometry"].coords)
+        col, row = inverse * (xy[:, 0], xy[:, 1])
+        lines.append(np.stack([np.asarray(col) - 0.5, np.asarray(row) - 0.5], axis=1))
+    if lines:
+        axes[5].add_collection(LineCollection(lines, colors="k", linewidths=1.0))
+    if G.number_of_nodes():
+        xs = np.array([d["x"] for _, d in G.nodes(data=True)])
+        ys = np.array([d["y"] for _, d in G.nodes(data=True)])
+        col, row = inverse * (xs, ys)
+        axes[5].plot(np.asarray(col) - 0.5, np.asarray(row) - 0.5, "o", color="tab:red", markersize=2.5)
+    axes[5].set_title(f"(f) street graph: {G.number_of_nodes()} vertices, {G.number_of_edges()} edges", fontsize=9)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def osm_tile_graphs(data_dir: str | Path, tile_ids: Sequence[str], manifest: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The true street graph of each tile: the recipe's OSM centre lines clipped to the tile.
+
+    Reads each area's local OSM file once (areas given by ``place``/``bbox`` only
+    are skipped: that needs the network). Returns {tile id: networkx graph}.
+    """
+    import shapely
+
+    from streetlib.dataset import load_manifest
+    from streetlib.graph import graph_from_lines
+    from streetlib.sources.osm import read_streets
+
+    manifest = manifest or load_manifest(data_dir)
+    recipe = manifest["recipe"]
+    records = {t["id"]: t for t in manifest["tiles"]}
+    areas = {a["name"]: a for a in recipe["areas"]}
+    lines_of: dict[str, Any] = {}
+    graphs = {}
+    for tile_id in tile_ids:
+        record = records[tile_id]
+        area = areas.get(record["area"], {})
+        if not area.get("osm"):
+            continue
+        if record["area"] not in lines_of:
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                streets = read_streets(path=area["osm"], highway_types=recipe["highway_types"])
+            lines = streets.to_crs(record["crs"]).geometry.values
+            lines_of[record["area"]] = (lines, shapely.STRtree(lines))
+        lines, tree = lines_of[record["area"]]
+        box = tuple(record["bounds"])
+        inside = shapely.clip_by_rect(lines[tree.query(shapely.box(*box))], *box)
+        graphs[tile_id] = graph_from_lines(inside, crs=record["crs"], clip_box=box)
+    return graphs
+
+
+def draw_graph(ax, G, *, landuse=None, transform=None, by_component: bool = False, colour: str = "k",
+               linewidth: float = 1.2, highlight: str | None = None) -> None:
+    """Draw a street graph (CRS coordinates) on ``ax``, over land-use colours when given.
+
+    ``by_component`` colours each connected component (largest black, others in
+    distinct colours); ``highlight`` names a boolean edge attribute (e.g.
+    ``"repair"``) drawn in red on top.
+    """
+    import matplotlib.pyplot as plt
+    import networkx as nx
+    import numpy as np
+    from matplotlib.collections import LineCollection
+
+    from streetlib import legend
+
+    if landuse is not None and transform is not None:
+        rows, cols = landuse.shape
+        extent = (transform.c, transform.c + cols * transform.a, transform.f + rows * transform.e, transform.f)
+        ax.imshow(legend.land_use_rgb(landuse), extent=extent, interpolation="nearest", alpha=0.7)
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+    colours = {}
+    if by_component and G.number_of_nodes():
+        components = sorted(nx.connected_components(G), key=lambda c: -sum(
+            float(d.get("length", 0.0)) for *_, d in G.subgraph(c).edges(data=True)))
+        palette = plt.get_cmap("tab10")
+        for i, component in enumerate(components):
+            for node in component:
+                colours[node] = "k" if i == 0 else palette((i - 1) % 10)
+    normal, special, normal_c = [], [], []
+    for u, v, d in G.edges(data=True):
+        geometry = d.get("geometry")
+        xy = np.asarray(geometry.coords) if geometry is not None else np.array(
+            [[G.nodes[u]["x"], G.nodes[u]["y"]], [G.nodes[v]["x"], G.nodes[v]["y"]]])
+        if highlight and d.get(highlight):
+            special.append(xy)
+        else:
+            normal.append(xy)
+            normal_c.append(colours.get(u, colour))
+    if normal:
+        ax.add_collection(LineCollection(normal, colors=normal_c, linewidths=linewidth))
+    if special:
+        ax.add_collection(LineCollection(special, colors="tab:red", linewidths=linewidth * 1.8))
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if landuse is None or transform is None:
+        ax.autoscale_view()
 
 
 def spread(items: Sequence[Any], n: int) -> list[Any]:

@@ -116,8 +116,8 @@ def tiny(sample_dataset, tmp_path_factory):
 #: the tiny parameters of each notebook (a few steps, one or two tiles)
 TINY_PARAMETERS: dict[str, dict] = {
     "01_dataset": {"n_tiles": 2},
-    "02_autoencoder": {"steps": 3, "n_tiles": 2, "device": "cpu"},
-    "03_cgan": {"steps": 3, "n_samples": 2, "n_tiles": 2, "device": "cpu"},
+    "02_autoencoder": {"steps": 2, "n_tiles": 2, "device": "cpu"},
+    "03_cgan": {"steps": 2, "n_samples": 2, "n_tiles": 2, "device": "cpu"},
     "04_extraction": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
     "05_statistics": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
     "06_visual": {"n_samples": 2, "device": "cpu"},
@@ -209,4 +209,9 @@ def test_parameters_cell_names_are_documented():
             ast.literal_eval(node.value)
         names = {t.id for node in tree.body for t in node.targets}
         assert "seed" in names and "figures_dir" in names, f"{py.name}: parameters {sorted(names)}"
+        # papermill must read every line of the cell (a comment it cannot parse hides the parameter)
+        import papermill
+
+        inspected = papermill.inspect_notebook(str(py.with_suffix(".ipynb")))
+        assert set(inspected) == names, f"{py.name}: papermill sees {sorted(inspected)}, the cell sets {sorted(names)}"
         json.dumps(sorted(names))

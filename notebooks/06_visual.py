@@ -1,0 +1,136 @@
+# %% [markdown]
+# # 06 · Visual evaluation: four cases, variability, export
+#
+# The paper ("Visual Evaluation") shows four cases — each a set of conditions with the
+# real layout next to three of 1000 synthesized ones, streets over land-use colours — and
+# reads them by eye: streets avoid parkland and rivers, bridges keep a layout across a river
+# connected, density follows population. A second figure shows how *where* the inference
+# dropout acts controls the variety: dropout 0.95 in the six residual blocks (high-level
+# features) changes the structure of the layout, in the upsampling blocks (low-level
+# features) only its texture. Finally a layout is exported as a GIS street network.
+#
+# Our four cases are the held-out tiles with the largest share of residential, commercial,
+# parkland and water land use (the paper's fourth case is the river one). The three layouts
+# shown are the first three samples by seed, not hand-picked.
+
+# %% tags=["parameters"]
+data_dir = "data/sample"  # dataset built by 01_dataset
+profile = "configs/sample.yaml"  # training profile (for its held-out split name)
+run_dir = "runs/sample"  # RUN/cgan/last.pt synthesizes the layouts; RUN/export/ gets the export
+device = "auto"  # auto, cpu or cuda
+n_samples = 8  # samples per case for the variability numbers, at least 3
+dropout = 0.95  # inference dropout rate (paper: 0.95)
+seed = 0  # seeds the samples
+figures_dir = "figures"  # PNG + PDF of every figure go here
+
+# %%
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from streetlib import legend
+from streetlib.dataset import load_manifest, read_tile, tile_ids
+from streetlib.extract import extract_graph
+from streetlib.graph import load_graph, save_graph
+from streetlib.nn.options import load_profile
+from streetlib.notebook import draw_graph, plot_sample_rows, show, show_table
+from streetlib.plot import streets_over_land_use
+from streetlib.synthesize import load_synthesizer, pairwise_disagreement
+
+manifest = load_manifest(data_dir)
+split = load_profile(profile).loader.select_split
+candidates = tile_ids(manifest, split) or tile_ids(manifest)
+synth = load_synthesizer(Path(run_dir) / "cgan" / "last.pt", device=device)
+tiles = {t: read_tile(data_dir, t, manifest) for t in candidates}
+
+# %% [markdown]
+# ## Four cases: real next to three synthesized layouts
+
+# %%
+cases = []
+for name, code in (("residential", legend.RESIDENTIAL), ("commercial", legend.COMMERCIAL),
+                   ("parkland", legend.PARKLAND), ("water", legend.WATER)):
+    share = {t: float(np.mean(tiles[t].landuse == code)) for t in candidates if t not in [c for _, c in cases]}
+    if share:
+        best = max(share, key=share.get)
+        cases.append((f"case {len(cases) + 1}: most {name} ({share[best]:.0%})", best))
+rows = []
+for i, (label, tile_id) in enumerate(cases):
+    tile = tiles[tile_id]
+    samples = synth.sample(tile, n=max(3, n_samples), dropout=dropout, seed=seed + i)
+    rows.append({"label": f"{label}\n{tile_id}", "landuse": tile.landuse, "real": tile.streets, "samples": samples})
+show(plot_sample_rows(rows, max_samples=3), "06_visual_cases", figures_dir=figures_dir)
+
+# %% [markdown]
+# How much street each case gets, real vs synthesized, per land-use class (km of street per
+# km² of that class; a class that covers under 2 % of the tile is left out).
+
+# %%
+from streetlib.adherence import street_density_by_land_use
+
+density = []
+for row in rows:
+    real = street_density_by_land_use(row["real"], row["landuse"], resolution_m=manifest["resolution_m"])
+    synthesized = [street_density_by_land_use(s, row["landuse"], resolution_m=manifest["resolution_m"]) for s in row["samples"]]
+    for cls in real:
+        code = next(c for c, n in legend.LAND_USE.items() if n == cls)
+        if np.mean(row["landuse"] == code) < 0.02:
+            continue
+        density.append({"case": row["label"].split("\n")[0].split(":")[0], "land use": cls, "real": real[cls],
+                        "synthesized (mean)": float(np.nanmean([s[cls] for s in synthesized]))})
+if density:
+    show_table(pd.DataFrame(density).set_index(["case", "land use"]), caption="street density (km/km²) per land use")
+
+# %% [markdown]
+# ## Variability: dropout in structure blocks vs texture blocks
+#
+# Same conditions (case 1), same seeds; dropout `dropout` only in the residual blocks
+# (`where="structure"`) or only in the upsampling blocks (`where="texture"`). Below the
+# figure, the mean pairwise disagreement of the samples (share of pixels where two samples
+# differ) for a range of rates: structure dropout should vary the layout more.
+
+# %%
+tile = tiles[cases[0][1]]
+variability = []
+for where in ("structure", "texture"):
+    samples = synth.sample(tile, n=4, dropout=dropout, where=where, seed=seed)
+    variability.append({"label": f"dropout {dropout:g} in\n{where} blocks", "landuse": tile.landuse, "real": tile.streets,
+                        "samples": samples})
+show(plot_sample_rows(variability, max_samples=4), "06_visual_variability", figures_dir=figures_dir)
+rates = sorted({0.5, 0.9, float(dropout), 0.99})
+table = pd.DataFrame(
+    {where: [pairwise_disagreement(synth.sample(tile, n=max(2, n_samples), dropout=r, where=where, seed=seed)) for r in rates]
+     for where in ("structure", "texture", "all")},
+    index=pd.Index(rates, name="dropout rate"),
+)
+show_table(table, caption=f"mean pairwise disagreement of {max(2, n_samples)} samples (0 = identical)", precision=4)
+
+# %% [markdown]
+# ## Export: one designed layout as Shapefile and GeoPackage
+#
+# The first synthesized layout of case 1, extracted to a street graph (`streetlib.extract`,
+# default method) in the tile's CRS, written with `streetlib.graph.save_graph` as an ESRI
+# Shapefile (edges + `_nodes`) and a GeoPackage (layers `edges`, `nodes`) that QGIS, ArcGIS
+# or CityEngine open directly, then read back from the GeoPackage and drawn.
+
+# %%
+export_dir = Path(run_dir) / "export"
+layout = rows[0]["samples"][0]
+G = extract_graph(layout, transform=tile.transform, crs=tile.crs)
+written = save_graph(G, export_dir / "layout.shp") + save_graph(G, export_dir / "layout.gpkg")
+back = load_graph(export_dir / "layout.gpkg")
+print("\n".join(f"{p} ({p.stat().st_size / 1024:.1f} KiB)" for p in written))
+print(f"read back: {back.number_of_nodes()} vertices, {back.number_of_edges()} edges, "
+      f"{sum(d['length'] for *_, d in back.edges(data=True)) / 1000:.2f} km, CRS {back.graph.get('crs')}")
+assert back.number_of_edges() == G.number_of_edges()
+fig, axes = plt.subplots(1, 2, figsize=(9, 4.4))
+axes[0].imshow(streets_over_land_use(layout, tile.landuse), interpolation="nearest")
+axes[0].set_title(f"synthesized for {tile.id}", fontsize=9)
+axes[0].set_xticks([])
+axes[0].set_yticks([])
+draw_graph(axes[1], back, landuse=tile.landuse, transform=tile.transform)
+axes[1].set_title(f"exported graph (layout.gpkg, {back.graph.get('crs')})", fontsize=9)
+fig.tight_layout()
+show(fig, "06_visual_export", figures_dir=figures_dir)
