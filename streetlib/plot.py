@@ -217,3 +217,75 @@ def plot_design(raster: np.ndarray, G, landuse: np.ndarray, transform, *, title:
     fig.legend(handles=land_use_legend_handles(landuse), loc="lower center", ncol=6, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.05, 1, 1))
     return fig
+
+
+def plot_extraction_steps(steps, *, window: tuple[int, int, int, int] | None = None) -> Figure:
+    """The paper's extraction figure, panels (a)-(f), from :func:`streetlib.extract.extract_steps`.
+
+    (a) the skeleton (streets black); (b) the paper's vertices in red; (c) the
+    graph G_s joining adjacent vertices; (d) G_s after the corner triangles'
+    longest edges are dropped; (e) the vertices left once redundant ones are
+    merged away (and, for the default method, spurs pruned and junctions
+    consolidated); (f) the final street graph, nodes coloured by degree.
+
+    Parameters
+    ----------
+    steps : streetlib.extract.ExtractionSteps
+    window : (row0, row1, col0, col1) in pixels, optional: zoom on that part
+
+    Returns
+    -------
+    matplotlib Figure; every panel in pixel coordinates (row down).
+    """
+    from matplotlib.collections import LineCollection
+
+    rows, cols = steps.skeleton.shape
+    r0, r1, c0, c1 = window if window is not None else (0, rows, 0, cols)
+    fig, axes = plt.subplots(2, 3, figsize=(12, 8.4), constrained_layout=True)
+    axes = axes.ravel()
+
+    def base(ax, title, image=None):
+        if image is not None:
+            ax.imshow(~image, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+        ax.set_xlim(c0 - 0.5, c1 - 0.5)
+        ax.set_ylim(r1 - 0.5, r0 - 0.5)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(title, fontsize=10)
+
+    def polylines(ax, coords, ptr, color, lw=1.0):
+        segments = [coords[ptr[k]:ptr[k + 1]][:, ::-1] for k in range(len(ptr) - 1)]
+        ax.add_collection(LineCollection(segments, colors=color, linewidths=lw))
+
+    skeleton = steps.skeleton
+    base(axes[0], "(a) skeleton", skeleton)
+    pg = steps.pixel_graph
+    base(axes[1], "(b) vertices (red)", skeleton)
+    vertices = pg.rc[pg.vertex]
+    axes[1].plot(vertices[:, 1], vertices[:, 0], "s", color="red", ms=2, mew=0)
+    for ax, graph, title in ((axes[2], pg, "(c) graph $G_s$"), (axes[3], steps.triangles_removed, "(d) corner triangles removed")):
+        base(ax, title)
+        gs = graph.vertex_graph()
+        polylines(ax, gs.coords, gs.ptr, "black", 0.8)
+        ax.plot(gs.node_rc[:, 1], gs.node_rc[:, 0], "o", color="red", ms=1.5, mew=0)
+    merged = steps.merged
+    base(axes[4], "(e) redundant vertices removed")
+    polylines(axes[4], merged.coords, merged.ptr, "black", 0.8)
+    axes[4].plot(merged.node_rc[:, 1], merged.node_rc[:, 0], "o", color="red", ms=2.5, mew=0)
+    base(axes[5], f"(f) street graph ({steps.method})")
+    G = steps.graph
+    inverse = ~steps.transform
+    segments = []
+    for _, _, data in G.edges(data=True):
+        xy = np.asarray(data["geometry"].coords)
+        col, row = inverse * (xy[:, 0], xy[:, 1])
+        segments.append(np.stack([np.asarray(col) - 0.5, np.asarray(row) - 0.5], axis=1))
+    axes[5].add_collection(LineCollection(segments, colors="black", linewidths=1.0))
+    if G.number_of_nodes():
+        xy = np.array([(d["x"], d["y"]) for _, d in G.nodes(data=True)])
+        col, row = inverse * (xy[:, 0], xy[:, 1])
+        degree = np.array([d for _, d in G.degree()])
+        colours = np.where(degree == 1, "tab:blue", np.where(degree >= 3, "red", "grey"))
+        axes[5].scatter(np.asarray(col) - 0.5, np.asarray(row) - 0.5, c=colours, s=8, zorder=3)
+    return fig

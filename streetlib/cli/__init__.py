@@ -14,7 +14,7 @@ import sys
 from streetlib.errors import StreetlibError
 
 #: sub-command modules, in the order ``streetlib --help`` lists them
-COMMANDS = ("data", "stats")
+COMMANDS = ("data", "stats", "extract")
 
 
 def build_parser() -> argparse.ArgumentParser:
