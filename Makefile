@@ -60,16 +60,19 @@ data: $(DATA_DIR)/manifest.json  ## build the dataset of RECIPE (default: the of
 # a change to a notebook or to plotting code reruns them with -p train False.
 NB_RUN     := $(BIN)/python -m streetlib.notebook run
 NB_PARAMS  := $(NB_OUT)/.parameters
-NB_TRAIN   := $(NB_OUT)/.train-parameters
-TRAIN_CONFIG := profile=$(PROFILE_FILE) data=$(DATA_DIR) run=$(RUN_DIR) device=$(DEVICE)$(if $(AE_STEPS), ae_steps=$(AE_STEPS))$(if $(CGAN_STEPS), cgan_steps=$(CGAN_STEPS))
+NB_TRAIN_AE   := $(NB_OUT)/.train-autoencoder
+NB_TRAIN_CGAN := $(NB_OUT)/.train-cgan
+TRAIN_CONFIG  := profile=$(PROFILE_FILE) data=$(DATA_DIR) run=$(RUN_DIR) device=$(DEVICE)
+AE_CONFIG     := $(TRAIN_CONFIG)$(if $(AE_STEPS), steps=$(AE_STEPS))
+CGAN_CONFIG   := $(TRAIN_CONFIG)$(if $(CGAN_STEPS), steps=$(CGAN_STEPS))
 NB_CONFIG  := recipe=$(RECIPE) $(TRAIN_CONFIG) figures=$(FIGURES) seed=$(SEED) samples=$(SAMPLES)
 NB_COMMON  := $(STAMP) $(NB_PARAMS) streetlib/notebook.py streetlib/plot.py streetlib/legend.py
 NB_MODEL   := $(PROFILE_FILE) $(wildcard streetlib/train.py streetlib/encoding.py streetlib/nn/*.py)
 NB_SYNTH   := $(wildcard streetlib/synthesize.py)
 AE_CKPT    := $(RUN_DIR)/autoencoder/best.pt
 CGAN_CKPT  := $(RUN_DIR)/cgan/last.pt
-AE_TRAIN_DEPS   := $(DATA_DIR)/manifest.json $(NB_MODEL) $(NB_TRAIN)
-CGAN_TRAIN_DEPS := $(AE_CKPT) $(NB_MODEL) $(NB_TRAIN)
+AE_TRAIN_DEPS   := $(DATA_DIR)/manifest.json $(NB_MODEL) $(NB_TRAIN_AE)
+CGAN_TRAIN_DEPS := $(AE_CKPT) $(NB_MODEL) $(NB_TRAIN_CGAN)
 NOTEBOOKS  := 01_dataset 02_autoencoder 03_cgan 04_extraction 05_statistics 06_visual
 EXECUTED   := $(NOTEBOOKS:%=$(NB_OUT)/%.ipynb)
 P_BASE     := -p data_dir $(DATA_DIR) -p figures_dir $(FIGURES)
@@ -84,9 +87,13 @@ $(NB_PARAMS): FORCE
 	@mkdir -p $(@D)
 	@echo '$(NB_CONFIG)' | cmp -s - $@ 2>/dev/null || echo '$(NB_CONFIG)' > $@
 
-$(NB_TRAIN): FORCE
+$(NB_TRAIN_AE): FORCE
 	@mkdir -p $(@D)
-	@echo '$(TRAIN_CONFIG)' | cmp -s - $@ 2>/dev/null || echo '$(TRAIN_CONFIG)' > $@
+	@echo '$(AE_CONFIG)' | cmp -s - $@ 2>/dev/null || echo '$(AE_CONFIG)' > $@
+
+$(NB_TRAIN_CGAN): FORCE
+	@mkdir -p $(@D)
+	@echo '$(CGAN_CONFIG)' | cmp -s - $@ 2>/dev/null || echo '$(CGAN_CONFIG)' > $@
 
 $(NB_OUT)/01_dataset.ipynb: notebooks/01_dataset.ipynb $(DATA_DIR)/manifest.json $(NB_COMMON)
 	$(NB_RUN) $< $@ $(P_DATA)

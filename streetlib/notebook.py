@@ -611,6 +611,8 @@ def build_report(notebooks: Sequence[str | Path], output: str | Path, *, title: 
             tags = cell.get("metadata", {}).get("tags", [])
             if "injected-parameters" in tags:
                 continue
+            if cell.cell_type == "code":
+                cell.outputs = [o for o in cell.get("outputs", []) if not _is_noise(o)]
             merged.cells.append(cell)
     exporter = HTMLExporter(template_name="lab")
     exporter.exclude_input = True
@@ -623,6 +625,17 @@ def build_report(notebooks: Sequence[str | Path], output: str | Path, *, title: 
     tmp.write_text(body, encoding="utf-8")
     os.replace(tmp, output)
     return output
+
+
+#: stderr lines that say nothing to a reader of the report
+_NOISE = ("TqdmWarning: IProgress not found", "from .autonotebook import tqdm as notebook_tqdm")
+
+
+def _is_noise(output) -> bool:
+    if output.get("output_type") != "stream" or output.get("name") != "stderr":
+        return False
+    lines = [line for line in output.get("text", "").splitlines() if line.strip()]
+    return bool(lines) and all(any(n in line for n in _NOISE) for line in lines)
 
 
 def publish_docs(figures_dir: str | Path, docs_dir: str | Path, names: Iterable[str], *, width: int = 900) -> list[Path]:
