@@ -127,9 +127,10 @@ def plot_losses(table, columns: Sequence[str], *, title: str = "", logy: bool = 
         rows = table[["step", name]].dropna()
         if rows.empty:
             continue
-        (line,) = ax.plot(rows["step"], rows[name], label=name, alpha=0.45 if smooth > 1 else 1.0,
+        smoothed = smooth > 1 and len(rows) >= 3 * smooth  # a sparse column (e.g. held-out) is drawn as is
+        (line,) = ax.plot(rows["step"], rows[name], label=name, alpha=0.45 if smoothed else 1.0,
                           marker="o" if len(rows) < 20 else None, markersize=3)
-        if smooth > 1 and len(rows) >= smooth:
+        if smoothed:
             kernel = np.ones(smooth) / smooth
             ax.plot(rows["step"].to_numpy()[smooth - 1:], np.convolve(rows[name].to_numpy(), kernel, mode="valid"),
                     color=line.get_color(), label=f"{name} (mean of {smooth})")

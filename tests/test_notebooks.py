@@ -215,3 +215,21 @@ def test_parameters_cell_names_are_documented():
         inspected = papermill.inspect_notebook(str(py.with_suffix(".ipynb")))
         assert set(inspected) == names, f"{py.name}: papermill sees {sorted(inspected)}, the cell sets {sorted(names)}"
         json.dumps(sorted(names))
+
+
+def test_make_reproduce_plans_the_six_stages(tmp_path):
+    """`make -n reproduce` into an empty output folder runs all six notebooks, training in 02 and 03."""
+    import shutil
+    import subprocess
+
+    if shutil.which("make") is None:
+        pytest.skip("make not installed")
+    out = tmp_path / "nb"
+    plan = subprocess.run(
+        ["make", "-n", "-o", ".venv/.installed", "reproduce", f"NB_OUT={out}", f"RUN_DIR={tmp_path / 'run'}"],
+        cwd=REPO, capture_output=True, text=True, check=True,
+    ).stdout
+    runs = [line for line in plan.splitlines() if "streetlib.notebook run" in line]
+    assert [line.split()[4] for line in runs] == [f"notebooks/{name}.ipynb" for name in sorted(STAGES)]
+    assert "-p train True" in runs[1] and "-p train True" in runs[2]
+    assert all(f"{out}/" in line for line in runs)
