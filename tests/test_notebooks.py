@@ -27,8 +27,9 @@ STAGES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "01_dataset": ((), ()),
     "02_autoencoder": ((), ("streetlib.train",)),
     "03_cgan": (("02_autoencoder",), ("streetlib.train", "streetlib.synthesize")),
-    "04_extraction": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph")),
-    "05_statistics": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.metrics", "streetlib.adherence")),
+    "04_extraction": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph", "streetlib.evaluate")),
+    "05_statistics": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.metrics", "streetlib.adherence",
+                                     "streetlib.repair")),
     "06_visual": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph")),
 }
 
@@ -98,12 +99,14 @@ def tiny(sample_dataset, tmp_path_factory):
 
     root = tmp_path_factory.mktemp("notebooks")
     # the sample profile with batches of 2 and every periodic output at step 2
-    profile = yaml.safe_load((REPO / "configs" / "sample.yaml").read_text())
-    for phase in ("train_autoencoder", "train_cgan"):
-        profile[phase].update(batch_size=2, sample_every=2, checkpoint_every=2)
-    profile["train_autoencoder"]["eval_every"] = 2
-    profile["loader"]["sample_tiles"] = 2
-    (root / "tiny.yaml").write_text(yaml.safe_dump(profile))
+    sample_profile = REPO / "configs" / "sample.yaml"
+    if sample_profile.exists():  # 01_dataset needs no profile
+        profile = yaml.safe_load(sample_profile.read_text())
+        for phase in ("train_autoencoder", "train_cgan"):
+            profile[phase].update(batch_size=2, sample_every=2, checkpoint_every=2)
+        profile["train_autoencoder"]["eval_every"] = 2
+        profile["loader"]["sample_tiles"] = 2
+        (root / "tiny.yaml").write_text(yaml.safe_dump(profile))
     return {
         "profile": str(root / "tiny.yaml"),
         "data_dir": str(sample_dataset),
@@ -151,6 +154,8 @@ def test_notebook_runs_headless(name, tiny):
     if not (NOTEBOOKS / f"{name}.ipynb").exists():
         pytest.skip(f"{name}: notebook not written yet")
     missing = _missing_modules(name)
+    if name != "01_dataset" and not (REPO / "configs" / "sample.yaml").exists():
+        missing.append("configs/sample.yaml")
     if missing:
         pytest.skip(f"{name}: waiting for module(s) {', '.join(missing)}")
     out = _run(name, tiny)
