@@ -488,8 +488,12 @@ def check_pairs(directory: str | Path = "notebooks") -> list[str]:
 
 
 def _strip(nb):
+    import hashlib
+
     nb = copy.deepcopy(nb)
-    for cell in nb.cells:
+    for i, cell in enumerate(nb.cells):
+        # ids from position and content, so syncing from the .py (which has none) changes nothing
+        cell["id"] = hashlib.sha1(f"{i}:{cell.cell_type}:{cell.source}".encode()).hexdigest()[:8]
         if cell.cell_type == "code":
             cell.outputs = []
             cell.execution_count = None
@@ -508,7 +512,10 @@ def sync_pairs(directory: str | Path = "notebooks") -> list[Path]:
     only when their content changes. Returns the files written.
     """
     import jupytext
+    from jupytext.config import load_jupytext_config
 
+    # jupytext.toml (found upwards from the directory) decides the text header, as for `jupytext --sync`
+    config = load_jupytext_config(str(Path(directory).resolve()))
     written = []
     for ipynb, py in notebook_pairs(directory):
         sources = [p for p in (ipynb, py) if p.exists()]
@@ -518,7 +525,7 @@ def sync_pairs(directory: str | Path = "notebooks") -> list[Path]:
         nb.metadata.setdefault("kernelspec", {"name": KERNEL, "display_name": "Python 3 (ipykernel)", "language": "python"})
         nb.metadata.setdefault("jupytext", {})["formats"] = f"ipynb,{TEXT_FORMAT}"
         for path, fmt in ((ipynb, "ipynb"), (py, TEXT_FORMAT)):
-            text = jupytext.writes(nb, fmt=fmt)
+            text = jupytext.writes(nb, fmt=fmt, config=config)
             if not text.endswith("\n"):
                 text += "\n"
             if not path.exists() or path.read_text() != text:
