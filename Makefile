@@ -17,6 +17,10 @@ DEVICE      ?= auto
 SEED        ?= 0
 # samples per condition set in 04-06 (the paper draws 1000 per case)
 SAMPLES     ?= 8
+# training steps (empty: the profile's), and RESUME=1 to continue an interrupted run
+AE_STEPS    ?=
+CGAN_STEPS  ?=
+RESUME      ?=
 NB_OUT      ?= outputs/notebooks
 REPORT      ?= outputs/report.html
 DOCS        ?= docs
@@ -80,6 +84,8 @@ P_DATA     := $(P_BASE) -p recipe $(RECIPE) -p seed $(SEED)
 P_MODEL    := $(P_BASE) -p profile $(PROFILE_FILE) -p run_dir $(RUN_DIR) -p device $(DEVICE)
 P_CGAN     := $(P_MODEL) -p n_samples $(SAMPLES)
 P_SAMPLES  := $(P_CGAN) -p seed $(SEED)
+# RESUME=1: training continues from RUN/<phase>/last.pt (after an interruption)
+P_RESUME   := $(if $(RESUME), -p resume True)
 # True when a training input is newer than the stage (or the stage/checkpoint is missing)
 train_flag = $(if $(filter $(1),$?)$(if $(wildcard $(2)),,missing),True,False)
 
@@ -99,14 +105,14 @@ $(NB_OUT)/01_dataset.ipynb: notebooks/01_dataset.ipynb $(DATA_DIR)/manifest.json
 	$(NB_RUN) $< $@ $(P_DATA)
 
 $(NB_OUT)/02_autoencoder.ipynb: notebooks/02_autoencoder.ipynb $(NB_COMMON) $(AE_TRAIN_DEPS)
-	$(NB_RUN) $< $@ $(P_MODEL) -p train $(call train_flag,$(AE_TRAIN_DEPS),$(AE_CKPT))$(if $(AE_STEPS), -p steps $(AE_STEPS))
+	$(NB_RUN) $< $@ $(P_MODEL) -p train $(call train_flag,$(AE_TRAIN_DEPS),$(AE_CKPT))$(if $(AE_STEPS), -p steps $(AE_STEPS))$(P_RESUME)
 
 # the checkpoints are made by the stages above/below; these empty rules only order them
 $(AE_CKPT): $(NB_OUT)/02_autoencoder.ipynb ;
 $(CGAN_CKPT): $(NB_OUT)/03_cgan.ipynb ;
 
 $(NB_OUT)/03_cgan.ipynb: notebooks/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(CGAN_TRAIN_DEPS)
-	$(NB_RUN) $< $@ $(P_CGAN) -p train $(call train_flag,$(CGAN_TRAIN_DEPS),$(CGAN_CKPT))$(if $(CGAN_STEPS), -p steps $(CGAN_STEPS))
+	$(NB_RUN) $< $@ $(P_CGAN) -p train $(call train_flag,$(CGAN_TRAIN_DEPS),$(CGAN_CKPT))$(if $(CGAN_STEPS), -p steps $(CGAN_STEPS))$(P_RESUME)
 
 $(NB_OUT)/04_extraction.ipynb: notebooks/04_extraction.ipynb $(CGAN_CKPT) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py streetlib/evaluate.py)
 	$(NB_RUN) $< $@ $(P_SAMPLES)
