@@ -6,6 +6,12 @@ recipe produces a different dataset: an unknown key, a value of the wrong type
 or a missing file raises :class:`~streetlib.errors.StreetlibError` with one
 line that names the recipe, the key and what was expected.
 
+A source file is either a path (relative to the recipe, or ``pkg:PACKAGE/PATH``)
+or a :class:`RemoteFile` mapping ``{url, sha256, path}``: a file with a public
+upstream location that :mod:`streetlib.sources.download` fetches once into a
+cache directory, or reads from a local data root (``--data-root``) where
+``path`` names it.
+
 :func:`load_yaml_dataclass` is the generic loader; training profiles in
 ``configs/`` use it too.
 """
@@ -14,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib.resources
+import re
 import types
 import typing
 from pathlib import Path
@@ -38,43 +45,119 @@ T = TypeVar("T")
 
 
 @dataclasses.dataclass(frozen=True)
-class PopulationSource:
-    """Census polygons with person counts.
+class RemoteFile:
+    """A source file with a public upstream location.
 
-    ``path`` is any vector file OGR reads (GeoPackage, Shapefile, GeoJSON, a
-    zip of them); ``persons_column`` holds the person count of each polygon;
-    density is count / polygon area in persons per km².
+    ``url`` is where it is downloaded from (once, into the cache; see
+    :func:`streetlib.sources.download.fetch`); ``sha256`` is the SHA-256 of the
+    bytes that URL serves, or null where it is not known in advance (files that
+    change upstream, such as a daily OSM extract): the manifest then records
+    the hash of the file actually used. ``path`` is where the same file lies
+    under a local data root (``--data-root``), for offline builds;
+    ``path_sha256`` is that copy's hash when it is not the upstream bytes (a
+    file converted to another format), otherwise ``sha256`` applies to it too.
+    ``filename`` overrides the cache file name (default: the URL's).
     """
 
-    path: str
+    url: str
+    sha256: str | None = None
+    path: str | None = None
+    path_sha256: str | None = None
+    filename: str | None = None
+    note: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.url.startswith(("http://", "https://")):
+            raise StreetlibError(f"url must start with http:// or https://, got {self.url!r}")
+        for name in ("sha256", "path_sha256"):
+            value = getattr(self, name)
+            if value == "":
+                object.__setattr__(self, name, None)  # "sha256: ''" means "not known", like null
+            elif value is not None:
+                if not re.fullmatch(r"[0-9a-fA-F]{64}", value):
+                    raise StreetlibError(f"{name} must be 64 hexadecimal digits (or null), got {value!r}")
+                object.__setattr__(self, name, value.lower())
+        if self.path is not None and (Path(self.path).is_absolute() or ".." in Path(self.path).parts):
+            raise StreetlibError(f"path must be relative to the data root (no '..'), got {self.path!r}")
+
+
+#: a source file: a local path, or a file to download
+Source = typing.Union[str, RemoteFile]
+
+
+@dataclasses.dataclass(frozen=True)
+class PointCells:
+    """Population given at points (e.g. H3 hexagon centroids), one count per cell.
+
+    Each point stands for the cell around it: the Voronoi cell of the points,
+    capped near the circumradius of a regular hexagon of ``cell_area_km2``
+    (default: the median Voronoi cell area, which is the grid's own cell
+    area for a regular grid such as H3); see
+    :func:`streetlib.sources.population.read_population_points`.
+    """
+
+    x_column: str = "lon"
+    y_column: str = "lat"
+    crs: str = "EPSG:4326"
+    cell_area_km2: float | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class PopulationSource:
+    """Census polygons with person counts (or points standing for cells).
+
+    ``path`` is any vector file OGR reads (GeoPackage, Shapefile, GeoJSON, a
+    zip of them), or with ``points`` a CSV table; ``persons_column`` holds the
+    person count of each polygon; density is count / polygon area in persons
+    per km².
+
+    ABS Mesh Blocks come as boundaries (``path``) and a separate counts table
+    (``counts``: CSV, or the ABS ``.xlsx``) joined on ``code_column`` (in the
+    boundaries) = ``counts_code_column`` (in the table); ``persons_column``
+    then names the table's column. ``category_column`` names the Mesh Block
+    category (``MB_CAT21``), mapped to land-use codes by
+    :data:`streetlib.legend.ABS_MESH_BLOCK_CATEGORY` (for ``land_use: census``).
+    """
+
+    path: Source
     persons_column: str
     layer: str | None = None
+    counts: Source | None = None
+    code_column: str | None = None
+    counts_code_column: str | None = None
+    category_column: str | None = None
+    points: PointCells | None = None
 
 
 @dataclasses.dataclass(frozen=True)
 class ElevationSource:
     """A DEM: one or more GeoTIFF or SRTM ``.hgt`` files (also ``.hgt.zip``), in metres."""
 
-    paths: tuple[str, ...]
+    paths: tuple[Source, ...]
 
 
 @dataclasses.dataclass(frozen=True)
 class Area:
     """One contiguous region of a recipe.
 
-    Streets come from ``osm`` (a local ``.osm``, ``.osm.bz2`` or ``.osm.pbf``
-    file; ``pkg:PACKAGE/PATH`` names a file shipped inside an installed
-    package) or, when ``osm`` is absent, from Overpass via osmnx for ``place``
-    or ``bbox``. ``bbox`` is (west, south, east, north) in degrees (EPSG:4326);
-    without it the extent of the OSM data is used.
+    Streets come from ``osm`` (a local ``.osm``, ``.osm.bz2``, ``.osm.gz`` or
+    ``.osm.pbf`` file, or a :class:`RemoteFile`; ``pkg:PACKAGE/PATH`` names a
+    file shipped inside an installed package) or, when ``osm`` is absent, from
+    Overpass via osmnx for ``place`` or ``bbox``. ``bbox`` is (west, south,
+    east, north) in degrees (EPSG:4326); it clips a large extract to the
+    region; without it the extent of the OSM data is used.
+
+    ``land_use: census`` takes the land use from the population source's
+    category column (ABS Mesh Blocks) instead of OSM tags.
     """
 
     name: str
-    osm: str | None = None
+    osm: Source | None = None
     place: str | None = None
     bbox: tuple[float, float, float, float] | None = None
     population: PopulationSource | None = None
     elevation: ElevationSource | None = None
+    land_use: Literal["osm", "census"] = "osm"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -110,6 +193,7 @@ class Recipe:
     min_population_density: float = 0.0  # persons/km², tile mean; skips unpopulated tiles
     floor_area_per_person_m2: float = 40.0  # population proxy from residential floor area
     split: Split = Split()
+    target_tiles: int | None = None  # a tile count to compare the build with (e.g. the paper's 2586)
     source_path: str = ""  # filled in by load_recipe: where the recipe came from
 
     def __post_init__(self) -> None:
@@ -137,6 +221,19 @@ class Recipe:
                     raise StreetlibError(
                         f"areas[{i}].bbox must be (west, south, east, north) in degrees, got {area.bbox}"
                     )
+            population = area.population
+            if area.land_use == "census" and (population is None or population.category_column is None):
+                raise StreetlibError(
+                    f"areas[{i}] ({area.name}): land_use: census needs population.category_column (e.g. MB_CAT21)"
+                )
+            if population is not None and population.counts is not None:
+                if population.code_column is None or population.counts_code_column is None:
+                    raise StreetlibError(
+                        f"areas[{i}] ({area.name}): population.counts needs code_column and counts_code_column "
+                        "(the Mesh Block code in the boundaries and in the counts table)"
+                    )
+        if self.target_tiles is not None and self.target_tiles < 1:
+            raise StreetlibError(f"target_tiles must be a positive integer, got {self.target_tiles}")
         names = [area.name for area in self.areas]
         if len(set(names)) != len(names):
             raise StreetlibError(f"area names must be unique, got {names}")
@@ -170,20 +267,29 @@ def load_recipe(path: str | Path) -> Recipe:
         where = f"recipe {path}: areas[{i}]"
         changes: dict[str, Any] = {}
         if area.osm is not None:
-            changes["osm"] = str(resolve_path(area.osm, base, f"{where}.osm"))
+            changes["osm"] = _resolve_source(area.osm, base, f"{where}.osm")
         if area.population is not None:
+            population = area.population
             changes["population"] = dataclasses.replace(
-                area.population, path=str(resolve_path(area.population.path, base, f"{where}.population.path"))
+                population,
+                path=_resolve_source(population.path, base, f"{where}.population.path"),
+                counts=None if population.counts is None
+                else _resolve_source(population.counts, base, f"{where}.population.counts"),
             )
         if area.elevation is not None:
             changes["elevation"] = ElevationSource(
                 tuple(
-                    str(resolve_path(p, base, f"{where}.elevation.paths[{j}]"))
+                    _resolve_source(p, base, f"{where}.elevation.paths[{j}]")
                     for j, p in enumerate(area.elevation.paths)
                 )
             )
         areas.append(dataclasses.replace(area, **changes))
     return dataclasses.replace(recipe, areas=tuple(areas), source_path=str(path))
+
+
+def _resolve_source(value: Source, base: Path, where: str) -> Source:
+    # a RemoteFile is resolved at build time (cache, data root, download), not here
+    return value if isinstance(value, RemoteFile) else str(resolve_path(value, base, where))
 
 
 def resolve_path(value: str, base: Path, where: str) -> Path:
@@ -243,7 +349,7 @@ def from_dict(cls: type[T], data: Any, *, where: str, key: str = "") -> T:
     try:
         return cls(**values)
     except StreetlibError as error:
-        raise StreetlibError(f"{where}: {error}") from None
+        raise StreetlibError(f"{where}: {key + ': ' if key else ''}{error}") from None
 
 
 def _coerce(hint: Any, value: Any, *, where: str, key: str) -> Any:
@@ -251,8 +357,19 @@ def _coerce(hint: Any, value: Any, *, where: str, key: str) -> Any:
     if origin in (typing.Union, types.UnionType):
         if value is None and type(None) in args:
             return None
-        (inner,) = [a for a in args if a is not type(None)]
-        return _coerce(inner, value, where=where, key=key)
+        members = [a for a in args if a is not type(None)]
+        if len(members) == 1:
+            return _coerce(members[0], value, where=where, key=key)
+        # str | SomeDataclass (a source: a path or a mapping): the YAML type decides
+        for member in members:
+            if dataclasses.is_dataclass(member) and isinstance(value, dict):
+                return from_dict(member, value, where=where, key=key)
+            if member is str and isinstance(value, str):
+                return value
+        names = " or ".join(
+            "a mapping" if dataclasses.is_dataclass(m) else "a path" if m is str else m.__name__ for m in members
+        )
+        raise StreetlibError(f"{where}: '{key}' must be {names}, got {value!r}")
     if origin is Literal:
         if value not in args:
             raise StreetlibError(f"{where}: '{key}' must be one of {list(args)}, got {value!r}")

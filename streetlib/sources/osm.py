@@ -1,8 +1,14 @@
 """OpenStreetMap features from local files or from Overpass.
 
 Local ``.osm.pbf`` files are read with pyrosm (fast, C-backed protobuf
-parsing); ``.osm`` and ``.osm.bz2`` XML files with osmnx, which reads XML
-natively. Without a local file, osmnx queries Overpass for a place or a bbox
+parsing); ``.osm``, ``.osm.bz2`` and ``.osm.gz`` XML files with osmnx, which
+reads XML natively. A ``bbox`` clips a large extract (a country from
+Geofabrik) to the region while reading. pyrosm holds a whole file in memory
+(some 20-30 times its size: tens of GB for Australia), so a ``.osm.pbf``
+larger than :data:`PYROSM_MAX_BYTES` is streamed through GDAL's OSM driver
+instead (pyogrio), which keeps its node index on disk; its ``lines`` and
+``multipolygons`` layers give the same ways and areas, with the tags GDAL
+does not give a column of parsed from ``other_tags``. Without a local file, osmnx queries Overpass for a place or a bbox
 (``osmnx.settings.overpass_url`` selects the server). All readers return
 EPSG:4326 GeoDataFrames with one column per requested tag key.
 """
@@ -10,6 +16,9 @@ EPSG:4326 GeoDataFrames with one column per requested tag key.
 from __future__ import annotations
 
 import functools
+import os
+import re
+import tempfile
 import warnings
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -23,7 +32,10 @@ from streetlib.errors import StreetlibError
 Tags = Mapping[str, "bool | Sequence[str]"]
 BBox = tuple[float, float, float, float]  # west, south, east, north (degrees)
 
-XML_SUFFIXES = (".osm", ".osm.bz2", ".xml", ".xml.bz2")
+XML_SUFFIXES = (".osm", ".osm.bz2", ".osm.gz", ".xml", ".xml.bz2", ".xml.gz")
+
+#: ``.osm.pbf`` files above this size are streamed by GDAL instead of loaded whole by pyrosm
+PYROSM_MAX_BYTES = 256 * 2**20
 
 
 def read_features(
@@ -33,7 +45,7 @@ def read_features(
 
     Parameters
     ----------
-    path : local ``.osm.pbf``, ``.osm`` or ``.osm.bz2`` file; takes precedence
+    path : local ``.osm.pbf``, ``.osm``, ``.osm.bz2`` or ``.osm.gz`` file; takes precedence
     place : a place name for Overpass (geocoded by Nominatim), used without ``path``
     bbox : (west, south, east, north) in degrees; clips a local file, or is the
         Overpass query area without ``path`` and ``place``
@@ -98,9 +110,16 @@ def _pyrosm_reader(path: str, bbox: BBox | None):
         raise StreetlibError(f"cannot read OSM file {path}: {error}") from None
 
 
+def clear_cache() -> None:
+    """Forget the parsed ``.osm.pbf`` files kept for repeated queries (a country extract holds gigabytes)."""
+    _pyrosm_reader.cache_clear()
+
+
 def _read_pbf(path: str, tags: Tags, bbox: BBox | None) -> gpd.GeoDataFrame:
     if not Path(path).is_file():
         raise StreetlibError(f"OSM file not found: {path}")
+    if Path(path).stat().st_size > PYROSM_MAX_BYTES:
+        return _read_pbf_streaming(path, tags, bbox)
     reader = _pyrosm_reader(str(path), tuple(bbox) if bbox else None)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # pyrosm's pandas/shapely deprecation chatter
@@ -113,6 +132,51 @@ def _read_pbf(path: str, tags: Tags, bbox: BBox | None) -> gpd.GeoDataFrame:
     if frame is None:
         return gpd.GeoDataFrame({"geometry": []}, geometry="geometry", crs="EPSG:4326")
     return frame
+
+
+def _read_pbf_streaming(path: str, tags: Tags, bbox: BBox | None) -> gpd.GeoDataFrame:
+    """Ways (``lines``) and areas (``multipolygons``) matching ``tags``, one pass of GDAL's OSM driver per layer."""
+    import pyogrio
+
+    if not os.environ.get("CPL_TMPDIR"):
+        # GDAL's node index spills to disk beyond 100 MB, by default into the working directory
+        pyogrio.set_gdal_config_options({"CPL_TMPDIR": tempfile.gettempdir()})
+    keys = [*tags, *(["area"] if "area" not in tags else [])]
+    frames = []
+    for layer in ("lines", "multipolygons"):
+        try:
+            fields = list(pyogrio.read_info(path, layer=layer)["fields"])
+            columns = [c for c in fields if c in keys or c == "other_tags"]
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # GDAL's notes on unclosed rings
+                meta, _, wkb, values = pyogrio.raw.read(path, layer=layer, bbox=bbox, columns=columns)
+        except Exception as error:
+            raise StreetlibError(f"cannot read OSM file {path}: {error}") from None
+        # broken areas (a ring of two points) become None here, as pyrosm drops them
+        geometry = shapely.from_wkb(wkb, on_invalid="ignore")
+        frame = pd.DataFrame(dict(zip(meta["fields"], values)))
+        frame["geometry"] = geometry
+        for key in keys:
+            if key not in frame.columns:
+                frame[key] = _other_tag(frame["other_tags"], key) if "other_tags" in frame.columns else None
+        if layer == "multipolygons":
+            # GDAL makes a polygon only of an area (area=yes, an area tag, a multipolygon relation)
+            # and does not always keep the area tag: say so, so that read_streets skips squares
+            frame["area"] = frame["area"].astype("object").where(frame["area"].notna(), "yes")
+        match = pd.Series(False, index=frame.index)
+        for key, values in tags.items():
+            column = frame[key].astype("string")
+            match |= (column.notna() if values is True else column.isin(list(values))).fillna(False).to_numpy(dtype=bool)
+        frames.append(frame.loc[match, ["geometry", *keys]])
+    frame = pd.concat(frames, ignore_index=True)
+    frame = frame[frame["geometry"].notna()]
+    return gpd.GeoDataFrame(frame, geometry="geometry", crs="EPSG:4326")
+
+
+def _other_tag(other_tags: pd.Series, key: str) -> pd.Series:
+    """The value of ``key`` in GDAL's hstore-style ``other_tags`` ('"k"=>"v","k2"=>"v2"'), or NA."""
+    pattern = r'(?:^|,)"' + re.escape(key) + r'"=>"((?:[^"\\]|\\.)*)"'
+    return other_tags.astype("string").str.extract(pattern, expand=False)
 
 
 def _read_xml(path: str, tags: Tags, bbox: BBox | None) -> gpd.GeoDataFrame:

@@ -84,3 +84,66 @@ def read_residential_buildings(
         geometry=features.geometry.values,
         crs="EPSG:4326",
     )
+
+
+def read_population_points(
+    path: str,
+    persons_column: str,
+    *,
+    x_column: str = "lon",
+    y_column: str = "lat",
+    crs: str = "EPSG:4326",
+    cell_area_km2: float | None = None,
+) -> gpd.GeoDataFrame:
+    """Population counts at points (e.g. H3 hexagon centroids) as cells with a density.
+
+    Each point stands for the cell around it: its Voronoi cell among the
+    points, capped by a disc whose radius is 1.1 times the circumradius of a
+    regular hexagon of ``cell_area_km2``, so that border points get a cell of about
+    the grid's size instead of reaching to infinity. For a regular hexagon
+    grid (H3) the interior Voronoi cells are the hexagons themselves; cells
+    next to a gap in the grid reach into it, up to the disc.
+
+    Parameters
+    ----------
+    path : CSV table with one row per point
+    persons_column : column with the person count of each point's cell
+    x_column, y_column : coordinate columns, in ``crs``
+    cell_area_km2 : area of one grid cell; default: the median Voronoi cell
+        area (the grid's own cell area, as long as most points are interior)
+
+    Returns
+    -------
+    GeoDataFrame in the points' local UTM zone with columns ``persons``,
+    ``density_per_km2`` (persons / cell area in km²) and ``geometry`` (Polygon).
+    """
+    import shapely
+
+    try:
+        table = pd.read_csv(path)
+    except Exception as error:
+        raise StreetlibError(f"cannot read population points {path}: {error}") from None
+    for column in (persons_column, x_column, y_column):
+        if column not in table.columns:
+            raise StreetlibError(
+                f"population points {path} have no column {column!r} (columns: {', '.join(map(str, table.columns))})"
+            )
+    points = gpd.GeoSeries(gpd.points_from_xy(table[x_column], table[y_column]), crs=crs)
+    points = points.to_crs(points.estimate_utm_crs())
+    persons = pd.to_numeric(table[persons_column], errors="coerce").fillna(0.0).to_numpy(dtype=float)
+    if len(points) < 3:
+        raise StreetlibError(f"population points {path}: need at least 3 points to form cells, got {len(points)}")
+    envelope = shapely.box(*points.total_bounds).buffer(10_000)
+    cells = shapely.get_parts(
+        shapely.voronoi_polygons(shapely.MultiPoint(points.values), extend_to=envelope, ordered=True)
+    )
+    if cell_area_km2 is None:
+        # interior cells are the grid's cells and outnumber border ones
+        cell_area_km2 = float(np.median(shapely.area(cells))) / 1e6
+    # H3 hexagons are slightly irregular in a plane: 10 % slack keeps the disc off interior cells
+    radius_m = 1.1 * np.sqrt(2 * cell_area_km2 * 1e6 / (3 * np.sqrt(3)))
+    cells = shapely.intersection(cells, shapely.buffer(points.values, radius_m, quad_segs=16))
+    area_km2 = shapely.area(cells) / 1e6
+    with np.errstate(divide="ignore", invalid="ignore"):
+        density = np.where(area_km2 > 0, persons / area_km2, 0.0)
+    return gpd.GeoDataFrame({"persons": persons, "density_per_km2": density}, geometry=cells, crs=points.crs)
