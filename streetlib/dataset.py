@@ -12,7 +12,14 @@ Layout of a dataset directory::
 Every GeoTIFF carries its tile's CRS and affine transform, so a tile opens in
 QGIS where it belongs. The manifest records, per tile, its id, area, CRS,
 transform, bounds, split and flags, and per dataset the recipe, the sources
-with their SHA-256 and how population and elevation were obtained.
+with their SHA-256 (and URL, for downloaded ones) and how population and
+elevation were obtained.
+
+Tiles are independent jobs: :func:`build_dataset` runs them serially, on a
+local process pool (all cores by default) or on a Dask cluster
+(``scheduler=``), through :func:`streetlib.parallel.map_ordered`. Workers
+return the encoded GeoTIFF bytes and this process writes them, in tile order,
+so every mode writes byte-identical files and the same manifest.
 """
 
 from __future__ import annotations
@@ -30,11 +37,13 @@ import geopandas as gpd
 import numpy as np
 import rasterio
 import shapely
+from rasterio.features import rasterize as burn
+from rasterio.io import MemoryFile
 from rasterio.transform import Affine
 from tqdm.auto import tqdm
 
-from streetlib import __version__
-from streetlib.config import Recipe
+from streetlib import __version__, legend, parallel
+from streetlib.config import Area, Recipe, RemoteFile
 from streetlib.errors import StreetlibError
 from streetlib.rasterize import (
     population_proxy,
@@ -43,9 +52,12 @@ from streetlib.rasterize import (
     rasterize_streets,
 )
 from streetlib.sources import landuse as landuse_source
-from streetlib.sources.elevation import elevation_on_grid
+from streetlib.sources import osm as osm_source
+from streetlib.sources.census import read_mesh_blocks
+from streetlib.sources.download import FetchOptions, fetch_area, file_sha256
+from streetlib.sources.elevation import DemWindow, elevation_from_windows, elevation_on_grid, read_dem_windows
 from streetlib.sources.osm import read_streets
-from streetlib.sources.population import read_census, read_residential_buildings
+from streetlib.sources.population import read_census, read_population_points, read_residential_buildings
 from streetlib.tiles import Tile, local_crs, make_tiles, project_bounds
 
 MANIFEST = "manifest.json"
@@ -68,34 +80,67 @@ class AreaSources:
     buildings: gpd.GeoDataFrame | None
     dem_paths: tuple[str, ...]
     flags: dict[str, str]
+    dem: tuple[DemWindow, ...] = ()  # the DEM files' windows over the area, read once
+    land_use_from: str = "osm"  # "census": land use is the Mesh Block category (see rasterize_tile)
 
 
 # --------------------------------------------------------------------------- build
 
 
-def build_dataset(recipe: Recipe, out_dir: str | Path, *, progress: bool = True) -> dict[str, Any]:
+def build_dataset(
+    recipe: Recipe,
+    out_dir: str | Path,
+    *,
+    progress: bool = True,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    cache_dir: str | Path | None = None,
+    data_root: str | Path | None = None,
+    offline: bool | None = None,
+) -> dict[str, Any]:
     """Build the dataset of ``recipe`` into ``out_dir``.
 
     The manifest is removed first and written last (temporary name, then
     rename), so an interrupted build never looks complete; tile files are
     written the same way.
 
+    Parameters
+    ----------
+    recipe : from :func:`streetlib.config.load_recipe`
+    out_dir : the dataset directory
+    progress : tqdm bars (downloads, tiles)
+    workers : local processes for the tiles; ``None``: all cores (fewer for
+        small areas, see :func:`streetlib.parallel.resolve_workers`); 1: serial
+    scheduler : address of a Dask distributed scheduler to run the tiles on
+        instead (``tcp://host:8786``); needs the ``dask`` extra
+    cache_dir : where remote sources are downloaded (default
+        :func:`streetlib.sources.download.default_cache_dir`)
+    data_root : a local folder holding remote sources at their ``path``
+        (default ``$STREETLIB_DATA_ROOT``); read instead of downloading
+    offline : never download; a missing remote source is an error naming its
+        URL and where to put it (default ``$STREETLIB_OFFLINE``)
+
     Returns
     -------
-    dict, the manifest (also at ``out_dir/manifest.json``).
+    dict, the manifest (also at ``out_dir/manifest.json``). Serial, pool and
+    Dask builds write identical files and manifests.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / MANIFEST).unlink(missing_ok=True)
     if (out / "tiles").exists():
         shutil.rmtree(out / "tiles")
+    fetch_options = FetchOptions(cache_dir=cache_dir, data_root=data_root, offline=offline, progress=progress)
     records: list[dict[str, Any]] = []
     areas: list[dict[str, Any]] = []
     sources: list[dict[str, str]] = []
     for area in recipe.areas:
+        area, urls = fetch_area(area, fetch_options, recipe_path=recipe.source_path)
         context = read_area(recipe, area)
+        # a national extract read for one city is not needed for the next
+        osm_source.clear_cache()
         areas.append({"name": area.name, "crs": context.crs, "bounds": list(context.bounds), "flags": context.flags})
-        sources.extend(_source_hashes(area))
+        sources.extend(_source_hashes(area, urls))
         tiles = make_tiles(
             area.name,
             context.bounds,
@@ -104,10 +149,11 @@ def build_dataset(recipe: Recipe, out_dir: str | Path, *, progress: bool = True)
             resolution_m=recipe.resolution_m,
             stride_px=recipe.stride,
         )
-        for tile in tqdm(tiles, desc=f"tiles {area.name}", unit="tile", disable=not progress):
-            record = build_tile(recipe, context, tile, out)
-            if record is not None:
-                records.append(record)
+        records.extend(
+            record
+            for record in _build_tiles(recipe, context, tiles, out, workers, scheduler, progress)
+            if record is not None
+        )
     if not records:
         raise StreetlibError(
             f"recipe {recipe.source_path or recipe.name} produced no tiles: the areas are smaller than one tile "
@@ -123,6 +169,9 @@ def build_dataset(recipe: Recipe, out_dir: str | Path, *, progress: bool = True)
     )
     for record, split in zip(records, splits):
         record["split"] = split
+    summary = summarize(records)
+    if recipe.target_tiles is not None:
+        summary["target_tiles"] = recipe.target_tiles
     manifest = {
         "format": FORMAT,
         "streetlib_version": __version__,
@@ -132,16 +181,46 @@ def build_dataset(recipe: Recipe, out_dir: str | Path, *, progress: bool = True)
         "areas": areas,
         "sources": sources,
         "tiles": records,
-        "summary": summarize(records),
+        "summary": summary,
     }
     write_json_atomic(out / MANIFEST, manifest)
     return manifest
 
 
-def read_area(recipe: Recipe, area) -> AreaSources:
-    """Read and project every source of one recipe area."""
+def _build_tiles(
+    recipe: Recipe,
+    context: AreaSources,
+    tiles: list[Tile],
+    out: Path,
+    workers: int | None,
+    scheduler: str | None,
+    progress: bool,
+) -> Iterable[dict[str, Any] | None]:
+    """Records of one area's tiles in tile order, serially or on workers."""
+    n_workers = parallel.resolve_workers(workers, len(tiles))
+    desc = f"tiles {context.name}"
+    if scheduler is None and n_workers == 1:
+        for tile in tqdm(tiles, desc=desc, unit="tile", disable=not progress):
+            yield build_tile(recipe, context, tile, out)
+        return
+    rendered = parallel.map_ordered(
+        render_tile, tiles, shared=(recipe, context), workers=n_workers, scheduler=scheduler,
+        progress=progress, desc=desc,
+    )
+    for result in rendered:
+        yield None if result is None else write_rendered_tile(out, *result)
+
+
+def read_area(recipe: Recipe, area: Area, *, fetch_options: FetchOptions | None = None) -> AreaSources:
+    """Read and project every source of one recipe area.
+
+    Remote sources (:class:`streetlib.config.RemoteFile`) are fetched first
+    (see :func:`streetlib.sources.download.fetch`) with ``fetch_options``.
+    """
     if area.osm is None and area.bbox is None and area.place is None:
         raise StreetlibError(f"area {area.name}: needs 'osm', 'place' or 'bbox'")
+    if _has_remote(area):
+        area, _ = fetch_area(area, fetch_options, recipe_path=recipe.source_path)
     osm = dict(path=area.osm, place=area.place, bbox=area.bbox)
     streets = read_streets(**osm, highway_types=recipe.highway_types)
     if streets.empty:
@@ -151,19 +230,44 @@ def read_area(recipe: Recipe, area) -> AreaSources:
     bbox = area.bbox or tuple(float(v) for v in streets.total_bounds)
     crs = local_crs(bbox, recipe.crs)
     bounds = project_bounds(bbox, crs)
-    land_use = landuse_source.read_land_use(**osm).to_crs(crs)
     coastline = list(landuse_source.read_coastline(**osm).to_crs(crs).geometry)
     flags: dict[str, str] = {}
     census = buildings = None
-    if area.population is not None:
-        census = read_census(area.population.path, area.population.persons_column, layer=area.population.layer)
+    population = area.population
+    if population is not None:
+        if population.points is not None:
+            points = population.points
+            census = read_population_points(
+                population.path, population.persons_column, x_column=points.x_column, y_column=points.y_column,
+                crs=points.crs, cell_area_km2=points.cell_area_km2,
+            )
+        elif population.counts is not None or population.category_column is not None:
+            census = read_mesh_blocks(
+                population.path, persons_column=population.persons_column, counts=population.counts,
+                code_column=population.code_column, counts_code_column=population.counts_code_column,
+                category_column=population.category_column, layer=population.layer, bbox=bbox,
+            )
+        else:
+            census = read_census(population.path, population.persons_column, layer=population.layer)
         census = census.to_crs(crs)
         flags["population"] = "census"
     else:
         buildings = read_residential_buildings(**osm).to_crs(crs)
         flags["population"] = POPULATION_PROXY
+    if area.land_use == "census":
+        assert census is not None and "code" in census.columns  # Recipe validation guarantees it
+        land_use = census[["code", "geometry"]]
+        flags["land_use"] = "census"
+    else:
+        land_use = landuse_source.read_land_use(**osm).to_crs(crs)
+    dem: tuple[DemWindow, ...] = ()
     if area.elevation is not None:
         dem_paths = area.elevation.paths
+        # a margin so that bilinear resampling at the area's edge has source pixels
+        margin = 4 * recipe.resolution_m
+        dem = read_dem_windows(
+            dem_paths, (bounds[0] - margin, bounds[1] - margin, bounds[2] + margin, bounds[3] + margin), crs
+        )
         flags["elevation"] = "dem"
     else:
         dem_paths = ()
@@ -183,7 +287,17 @@ def read_area(recipe: Recipe, area) -> AreaSources:
         buildings=buildings,
         dem_paths=dem_paths,
         flags=flags,
+        dem=dem,
+        land_use_from=area.land_use,
     )
+
+
+def _has_remote(area: Area) -> bool:
+    population = area.population
+    candidates = [area.osm, *(area.elevation.paths if area.elevation else ())]
+    if population is not None:
+        candidates += [population.path, population.counts]
+    return any(isinstance(c, RemoteFile) for c in candidates)
 
 
 def rasterize_tile(recipe: Recipe, context: AreaSources, tile: Tile) -> dict[str, np.ndarray]:
@@ -192,12 +306,14 @@ def rasterize_tile(recipe: Recipe, context: AreaSources, tile: Tile) -> dict[str
     grow = box.buffer(recipe.street_width_px * recipe.resolution_m, join_style="mitre")
     streets = _clip(context.streets, grow)
     land_use_polygons = _clip(context.land_use, box)
+    sea = landuse_source.sea_polygons(context.coastline, box)
     bands = {
         "streets": rasterize_streets(streets.geometry, tile.transform, tile.shape, width_px=recipe.street_width_px),
-        "landuse": rasterize_land_use(
-            land_use_polygons, tile.transform, tile.shape, sea=landuse_source.sea_polygons(context.coastline, box)
-        ),
     }
+    if context.land_use_from == "census":
+        bands["landuse"] = census_land_use(land_use_polygons, tile.transform, tile.shape, sea=sea)
+    else:
+        bands["landuse"] = rasterize_land_use(land_use_polygons, tile.transform, tile.shape, sea=sea)
     if context.census is not None:
         bands["population"] = rasterize_density(_clip(context.census, box), tile.transform, tile.shape)
     else:
@@ -207,8 +323,11 @@ def rasterize_tile(recipe: Recipe, context: AreaSources, tile: Tile) -> dict[str
             tile.transform,
             floor_area_per_person_m2=recipe.floor_area_per_person_m2,
         )
-    if context.dem_paths:
-        elevation = elevation_on_grid(context.dem_paths, tile.transform, tile.shape, tile.crs)
+    if context.dem or context.dem_paths:
+        if context.dem:
+            elevation = elevation_from_windows(context.dem, tile.transform, tile.shape, tile.crs)
+        else:  # an AreaSources made by hand, without the windows
+            elevation = elevation_on_grid(context.dem_paths, tile.transform, tile.shape, tile.crs)
         gaps = np.isnan(elevation)
         if gaps.all():
             elevation[:] = 0.0
@@ -220,22 +339,55 @@ def rasterize_tile(recipe: Recipe, context: AreaSources, tile: Tile) -> dict[str
     return bands
 
 
-def build_tile(recipe: Recipe, context: AreaSources, tile: Tile, out: Path) -> dict[str, Any] | None:
-    """Rasterize one tile and write its GeoTIFFs; ``None`` when filters skip it."""
+def census_land_use(
+    blocks: gpd.GeoDataFrame, transform: Affine, shape: tuple[int, int], *, sea=()
+) -> np.ndarray:
+    """Land use from census polygons (column ``code``), with sea only where no polygon lies.
+
+    Mesh Blocks tile all of Australia, water included (category "Water"), so
+    their category is the land use wherever they reach; OSM's coastline only
+    marks as water the open sea beyond the outermost Mesh Blocks. OSM's own
+    land-use and water polygons are not used: the legend stays exactly the
+    ABS's, as in the paper.
+
+    Returns
+    -------
+    ndarray of uint8 codes of :mod:`streetlib.legend`.
+    """
+    out = rasterize_land_use(blocks, transform, shape)
+    sea = [g for g in sea if not g.is_empty]
+    if sea:
+        footprints = [g for g in blocks.geometry if not g.is_empty]
+        covered = (
+            burn(((g, 1) for g in footprints), out_shape=shape, transform=transform, fill=0, dtype="uint8")
+            if footprints else np.zeros(shape, dtype=np.uint8)
+        )
+        water = burn(((g, 1) for g in sea), out_shape=shape, transform=transform, fill=0, dtype="uint8")
+        out[(water == 1) & (covered == 0)] = legend.WATER
+    return out
+
+
+def render_tile(
+    recipe: Recipe, context: AreaSources, tile: Tile
+) -> tuple[dict[str, Any], dict[str, bytes]] | None:
+    """Rasterize one tile: its manifest record and its bands as GeoTIFF bytes; ``None`` when filters skip it.
+
+    Runs in a worker process in a parallel build; :func:`write_rendered_tile` writes the result.
+    """
     bands = rasterize_tile(recipe, context, tile)
     street_fraction = float((bands["streets"] > 0).mean())
     mean_density = float(bands["population"].mean())
     if street_fraction < recipe.min_street_fraction or mean_density < recipe.min_population_density:
         return None
     flags = [f"{key}:{value}" for key, value in context.flags.items() if value != "census" and value != "dem"]
-    if context.dem_paths and np.ptp(bands["elevation"]) == 0:
+    if (context.dem or context.dem_paths) and np.ptp(bands["elevation"]) == 0:
         flags.append("elevation:no_coverage")
-    files = {}
+    files, blobs = {}, {}
     for band, array in bands.items():
         relative = f"tiles/{tile.id}/{band}.tif"
-        write_geotiff(out / relative, array.astype(BANDS[band]), tile.transform, tile.crs)
+        blobs[relative] = encode_geotiff(array.astype(BANDS[band]), tile.transform, tile.crs)
         files[band] = relative
-    return {
+    record = {
         "id": tile.id,
         "area": tile.area,
         "crs": tile.crs,
@@ -247,6 +399,20 @@ def build_tile(recipe: Recipe, context: AreaSources, tile: Tile, out: Path) -> d
         "flags": flags,
         "files": files,
     }
+    return record, blobs
+
+
+def write_rendered_tile(out: Path, record: dict[str, Any], blobs: dict[str, bytes]) -> dict[str, Any]:
+    """Write a rendered tile's GeoTIFFs under ``out`` (each atomically); returns its record."""
+    for relative, data in blobs.items():
+        write_bytes_atomic(out / relative, data)
+    return record
+
+
+def build_tile(recipe: Recipe, context: AreaSources, tile: Tile, out: Path) -> dict[str, Any] | None:
+    """Rasterize one tile and write its GeoTIFFs; ``None`` when filters skip it."""
+    rendered = render_tile(recipe, context, tile)
+    return None if rendered is None else write_rendered_tile(out, *rendered)
 
 
 def _clip(frame: gpd.GeoDataFrame | None, box: shapely.Geometry) -> gpd.GeoDataFrame:
@@ -470,10 +636,8 @@ def augment_array(array: np.ndarray, *, k: int, flip: bool) -> np.ndarray:
 # --------------------------------------------------------------------------- io
 
 
-def write_geotiff(path: Path, array: np.ndarray, transform: Affine, crs: str) -> None:
-    """Write a single-band GeoTIFF atomically (deflate-compressed, tiled when large)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
+def encode_geotiff(array: np.ndarray, transform: Affine, crs: str) -> bytes:
+    """A single-band GeoTIFF (deflate-compressed) as bytes."""
     profile = dict(
         driver="GTiff",
         height=array.shape[0],
@@ -484,8 +648,21 @@ def write_geotiff(path: Path, array: np.ndarray, transform: Affine, crs: str) ->
         transform=transform,
         compress="deflate",
     )
-    with rasterio.open(tmp, "w", **profile) as dst:
-        dst.write(array, 1)
+    with MemoryFile() as memory:
+        with memory.open(**profile) as dst:
+            dst.write(array, 1)
+        return memory.read()
+
+
+def write_geotiff(path: Path, array: np.ndarray, transform: Affine, crs: str) -> None:
+    """Write a single-band GeoTIFF atomically (deflate-compressed)."""
+    write_bytes_atomic(path, encode_geotiff(array, transform, crs))
+
+
+def write_bytes_atomic(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(data)
     os.replace(tmp, path)
 
 
@@ -503,15 +680,23 @@ def sha256_file(path: str | Path, chunk_bytes: int = 1 << 20) -> str:
     return digest.hexdigest()
 
 
-def _source_hashes(area) -> list[dict[str, str]]:
+def _source_hashes(area, urls: dict[str, str] | None = None) -> list[dict[str, str]]:
     paths: list[tuple[str, str]] = []
     if area.osm:
         paths.append(("osm", area.osm))
     if area.population:
         paths.append(("population", area.population.path))
+        if area.population.counts:
+            paths.append(("counts", area.population.counts))
     if area.elevation:
         paths.extend(("elevation", p) for p in area.elevation.paths)
-    return [{"area": area.name, "kind": kind, "path": path, "sha256": sha256_file(path)} for kind, path in paths]
+    entries = []
+    for kind, path in paths:
+        entry = {"area": area.name, "kind": kind, "path": path, "sha256": file_sha256(path)}
+        if urls and path in urls:
+            entry["url"] = urls[path]
+        entries.append(entry)
+    return entries
 
 
 def _recipe_dict(recipe: Recipe) -> dict[str, Any]:

@@ -1,9 +1,10 @@
-"""``streetlib data build RECIPE --out DIR`` and ``streetlib data show DIR``."""
+"""``streetlib data build RECIPE --out DIR``, ``data download RECIPE`` and ``data show DIR``."""
 
 from __future__ import annotations
 
 import argparse
 import warnings
+from pathlib import Path
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -14,7 +15,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     build.add_argument("recipe", help="recipe YAML, e.g. data_recipes/sample.yaml")
     build.add_argument("--out", required=True, help="output directory")
     build.add_argument("--quiet", action="store_true", help="no progress bar")
+    build.add_argument(
+        "--workers", type=_positive_int, default=None, metavar="N",
+        help="local worker processes for the tiles (default: all cores; 1: serial)",
+    )
+    build.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS",
+        help="run the tiles on this Dask distributed scheduler instead (e.g. tcp://host:8786; needs streetlib[dask])",
+    )
+    _add_source_options(build)
     build.set_defaults(func=run_build)
+
+    download = commands.add_parser("download", help="download a recipe's remote sources into the cache")
+    download.add_argument("recipe", help="recipe YAML, e.g. data_recipes/paper.yaml")
+    download.add_argument("--quiet", action="store_true", help="no progress bars")
+    _add_source_options(download)
+    download.set_defaults(func=run_download)
 
     show = commands.add_parser("show", help="figure of a few tiles of a dataset")
     show.add_argument("dataset", help="dataset directory (has manifest.json)")
@@ -24,6 +40,29 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     show.set_defaults(func=run_show)
 
 
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _add_source_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--data-root", default=None, metavar="DIR",
+        help="local folder holding the recipe's remote sources at their 'path' (read instead of downloading; "
+        "default $STREETLIB_DATA_ROOT)",
+    )
+    parser.add_argument(
+        "--cache", default=None, metavar="DIR",
+        help="download cache (default $STREETLIB_CACHE or ~/.cache/streetlib)",
+    )
+    parser.add_argument(
+        "--offline", action="store_true", default=None,
+        help="never download: a source missing locally is an error naming its URL and where to put it",
+    )
+
+
 def run_build(args: argparse.Namespace) -> int:
     from streetlib.config import load_recipe
     from streetlib.dataset import build_dataset
@@ -31,16 +70,45 @@ def run_build(args: argparse.Namespace) -> int:
     recipe = load_recipe(args.recipe)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UserWarning)
-        manifest = build_dataset(recipe, args.out, progress=not args.quiet)
+        manifest = build_dataset(
+            recipe,
+            args.out,
+            progress=not args.quiet,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            cache_dir=args.cache,
+            data_root=args.data_root,
+            offline=args.offline,
+        )
     for warning in caught:
         if issubclass(warning.category, UserWarning) and str(warning.message).startswith("area "):
             print(f"warning: {warning.message}")
     summary = manifest["summary"]
     flags = ", ".join(summary["flags"]) or "none"
+    target = f" (target {summary['target_tiles']})" if summary.get("target_tiles") else ""
     print(
-        f"{summary['tiles']} tiles ({summary['train']} train, {summary['test']} test, {summary['buffer']} buffer), "
-        f"street pixels {summary['street_fraction']:.1%}, flags: {flags} -> {args.out}"
+        f"{summary['tiles']} tiles{target} ({summary['train']} train, {summary['test']} test, "
+        f"{summary['buffer']} buffer), street pixels {summary['street_fraction']:.1%}, flags: {flags} -> {args.out}"
     )
+    return 0
+
+
+def run_download(args: argparse.Namespace) -> int:
+    from streetlib.config import load_recipe
+    from streetlib.sources.download import FetchOptions, fetch, remote_files
+
+    recipe = load_recipe(args.recipe)
+    options = FetchOptions(cache_dir=args.cache, data_root=args.data_root, offline=args.offline,
+                           progress=not args.quiet)
+    files = remote_files(recipe)
+    seen: dict[str, str] = {}
+    for area, kind, source in files:
+        if source.url in seen:  # the three paper cities share the national files
+            continue
+        seen[source.url] = str(fetch(source, options, where=f"recipe {args.recipe}: area {area} ({kind})"))
+        print(f"{kind:10s} {seen[source.url]}")
+    total = sum(Path(p).stat().st_size for p in seen.values())
+    print(f"{len(seen)} files, {total / 2**20:.1f} MiB, ready for `streetlib data build {args.recipe}`")
     return 0
 
 
