@@ -157,7 +157,11 @@ def fetch(source: RemoteFile, options: FetchOptions | None = None, *, where: str
         _check(local, source.path_sha256 or source.sha256, f"{prefix}data-root copy of {source.url}")
         return local
     dest = cache_path(source.url, options.cache_dir, source.filename)
-    hint = f"put it at {dest}" + (f" (or at {local} with --data-root {options.data_root})" if local else "")
+    hint = f"put it at {dest}"
+    if local is not None:
+        hint += f" (or at {local} with --data-root {options.data_root})"
+    elif source.path:
+        hint += f" (or give --data-root DIR with it at DIR/{source.path})"
     if dest.is_file():
         _check(dest, source.sha256, f"{prefix}cached copy of {source.url}; delete it to download it again")
         return dest
