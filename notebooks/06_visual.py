@@ -126,27 +126,42 @@ show_table(table, caption=f"mean pairwise disagreement of {max(2, n_samples)} sa
 # %% [markdown]
 # ## Export: one designed layout as Shapefile and GeoPackage
 #
-# The first synthesized layout of case 1, extracted to a street graph (`streetlib.extract`,
-# default method) in the tile's CRS, written with `streetlib.graph.save_graph` as an ESRI
-# Shapefile (edges + `_nodes`) and a GeoPackage (layers `edges`, `nodes`) that QGIS, ArcGIS
-# or CityEngine open directly, then read back from the GeoPackage and drawn.
+# The synthesized layout with the most street length (case 1 first, then the other cases),
+# extracted to a street graph (`streetlib.extract`, default method) in its tile's CRS,
+# written with `streetlib.graph.save_graph` as an ESRI Shapefile (edges + `_nodes`) and a
+# GeoPackage (layers `edges`, `nodes`) that QGIS, ArcGIS or CityEngine open directly, then
+# read back from the GeoPackage and drawn.
 
 # %%
 export_dir = Path(run_dir) / "export"
-layout = rows[0]["samples"][0]
-G = extract_graph(layout, transform=tile.transform, crs=tile.crs)
-written = save_graph(G, export_dir / "layout.shp") + save_graph(G, export_dir / "layout.gpkg")
-back = load_graph(export_dir / "layout.gpkg")
-print("\n".join(f"{p} ({p.stat().st_size / 1024:.1f} KiB)" for p in written))
-print(f"read back: {back.number_of_nodes()} vertices, {back.number_of_edges()} edges, "
-      f"{sum(d['length'] for *_, d in back.edges(data=True)) / 1000:.2f} km, CRS {back.graph.get('crs')}")
-assert back.number_of_edges() == G.number_of_edges()
+best = None
+for (label, tile_id), row in zip(cases, rows):
+    case_tile = tiles[tile_id]
+    for sample in row["samples"]:
+        graph = extract_graph(sample, transform=case_tile.transform, crs=case_tile.crs)
+        length = sum(d["length"] for *_, d in graph.edges(data=True))
+        if best is None or length > best[0]:
+            best = (length, sample, graph, case_tile)
+    if best is not None and best[0] > 0:
+        break
+length, layout, G, export_tile = best
 fig, axes = plt.subplots(1, 2, figsize=(9, 4.4))
-axes[0].imshow(streets_over_land_use(layout, tile.landuse), interpolation="nearest")
-axes[0].set_title(f"synthesized for {tile.id}", fontsize=9)
+axes[0].imshow(streets_over_land_use(layout, export_tile.landuse), interpolation="nearest")
+axes[0].set_title(f"synthesized for {export_tile.id}", fontsize=9)
 axes[0].set_xticks([])
 axes[0].set_yticks([])
-draw_graph(axes[1], back, landuse=tile.landuse, transform=tile.transform)
-axes[1].set_title(f"exported graph (layout.gpkg, {back.graph.get('crs')})", fontsize=9)
+if G.number_of_edges():
+    written = save_graph(G, export_dir / "layout.shp") + save_graph(G, export_dir / "layout.gpkg")
+    back = load_graph(export_dir / "layout.gpkg")
+    print("\n".join(f"{p} ({p.stat().st_size / 1024:.1f} KiB)" for p in written))
+    print(f"read back: {back.number_of_nodes()} vertices, {back.number_of_edges()} edges, "
+          f"{sum(d['length'] for *_, d in back.edges(data=True)) / 1000:.2f} km, CRS {back.graph.get('crs')}")
+    assert back.number_of_edges() == G.number_of_edges()
+    draw_graph(axes[1], back, landuse=export_tile.landuse, transform=export_tile.transform)
+    axes[1].set_title(f"exported graph (layout.gpkg, {back.graph.get('crs')})", fontsize=9)
+else:
+    print(f"WARNING: no synthesized layout has a street to export; is the model in {run_dir} trained enough?")
+    axes[1].text(0.5, 0.5, "no street in any sample:\nnothing exported", ha="center", va="center")
+    axes[1].set_axis_off()
 fig.tight_layout()
 show(fig, "06_visual_export", figures_dir=figures_dir)
