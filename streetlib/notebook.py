@@ -666,7 +666,8 @@ def publish_docs(figures_dir: str | Path, docs_dir: str | Path, names: Iterable[
             if image.width > width:
                 image = image.resize((width, round(image.height * width / image.width)), Image.LANCZOS)
             target = docs_dir / f"{name}.png"
-            image.save(target, optimize=True)
+            # a 256-colour palette keeps figures (flat colours, text) sharp at a fraction of the size
+            image.quantize(colors=256, method=Image.Quantize.FASTOCTREE).save(target, optimize=True)
         written.append(target)
     return written
 
