@@ -196,8 +196,9 @@ def run(quick: bool, repeats: int, out_csv: str | None, max_per_city: int) -> pd
 
 def summary(table: pd.DataFrame) -> str:
     lines = [
-        "| method | APLS | F1@10 m | F1@20 m | dead-end F1 | length error | ms/tile (512 px) | ms/tile (256 px) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| method | APLS | F1@10 m | F1@20 m | dead-end F1 | length error | length within 10 m: true / extracted "
+        "| ms/tile 512 px | ms/tile 256 px |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for name in METHODS:
         t = table[table["method"] == name]
@@ -207,13 +208,35 @@ def summary(table: pd.DataFrame) -> str:
         lines.append(
             f"| {name} | {t['apls'].mean():.3f} | {t['intersection_f1_10m'].mean():.3f} | "
             f"{t['intersection_f1_20m'].mean():.3f} | {t['dead_end_f1'].mean():.3f} | {100 * err:+.1f} % | "
+            f"{t['length_recall'].mean():.3f} / {t['length_precision'].mean():.3f} | "
             f"{'' if math.isnan(ms512) else f'{ms512:.1f}'} | {'' if math.isnan(ms256) else f'{ms256:.1f}'} |"
         )
     n = table["tile"].nunique()
-    areas = ", ".join(sorted(table["area"].unique()))
-    lines.append("")
-    lines.append(f"{n} tiles; areas: {areas}. Scores are means over tiles; length error is over all tiles together; times are medians.")
+    areas = ", ".join(f"{a} ({k})" for a, k in table.groupby("area")["tile"].nunique().items())
+    ms = table.pivot_table(index="tile", columns="method", values="ms")
+    ours, base = ms[list(METHODS)[0]], ms[list(METHODS)[2]]
+    lines += [
+        "",
+        f"{n} tiles; areas (tiles): {areas}. Scores are means over tiles; the length error is over all "
+        "tiles together; times are medians of the per-tile best of the repeats.",
+        f"Default method vs baseline, per tile: faster on {(ours <= base).sum()} of {n} tiles; "
+        f"time ratio median {np.median(ours / base):.2f}, max {np.max(ours / base):.2f}.",
+    ]
     return "\n".join(lines)
+
+
+def per_area(table: pd.DataFrame) -> str:
+    """F1@20 m, APLS and length error per area and method (markdown)."""
+    rows = ["| area | tiles | " + " | ".join(f"{m.split()[0]} APLS / F1@20 / length" for m in METHODS) + " |",
+            "| --- | --- | " + " | ".join("---" for _ in METHODS) + " |"]
+    for area, t in table.groupby("area"):
+        cells = []
+        for name in METHODS:
+            m = t[t["method"] == name]
+            err = m["length_pred_m"].sum() / m["length_true_m"].sum() - 1
+            cells.append(f"{m['apls'].mean():.2f} / {m['intersection_f1_20m'].mean():.2f} / {100 * err:+.0f} %")
+        rows.append(f"| {area} | {t['tile'].nunique()} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -226,6 +249,8 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("PYTHONHASHSEED", "0")
     table = run(args.quick, args.repeats, args.out, args.max_per_city)
     print(summary(table))
+    print()
+    print(per_area(table))
     return 0
 
 

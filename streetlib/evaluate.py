@@ -36,22 +36,23 @@ __all__ = ["apls", "apls_half", "compare_graphs", "node_scores"]
 
 
 def _edges(G: nx.Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    # (node ids, node xy, edge (i, j) index pairs, edge lines) of a street graph
+    # (node ids, node xy, edge (i, j) index pairs oriented as the geometry runs, edge lines)
     nodes = list(G.nodes)
     index = {n: i for i, n in enumerate(nodes)}
     xy = np.array([(G.nodes[n]["x"], G.nodes[n]["y"]) for n in nodes], dtype=float).reshape(-1, 2)
-    pairs, lines = [], []
-    for u, v, data in G.edges(data=True):
-        line = data.get("geometry")
-        if line is None:
-            line = shapely.LineString([xy[index[u]], xy[index[v]]])
-        elif shapely.Point(line.coords[0]).distance(shapely.Point(xy[index[u]])) > shapely.Point(
-            line.coords[0]
-        ).distance(shapely.Point(xy[index[v]])):
-            u, v = v, u  # orient the pair as the geometry runs
-        pairs.append((index[u], index[v]))
-        lines.append(line)
-    return np.array(nodes, dtype=object), xy, np.array(pairs, dtype=int).reshape(-1, 2), np.array(lines, dtype=object)
+    pairs = np.array([(index[u], index[v]) for u, v in G.edges()], dtype=int).reshape(-1, 2)
+    lines = np.array([d.get("geometry") for *_, d in G.edges(data=True)], dtype=object)
+    if len(lines):
+        missing = np.array([line is None for line in lines])
+        if missing.any():
+            lines[missing] = shapely.linestrings(
+                np.stack([xy[pairs[missing, 0]], xy[pairs[missing, 1]]], axis=1)
+            )
+        start = shapely.get_coordinates(shapely.get_point(lines, 0))
+        # orient each pair as its geometry runs
+        flip = np.hypot(*(start - xy[pairs[:, 0]]).T) > np.hypot(*(start - xy[pairs[:, 1]]).T)
+        pairs[flip] = pairs[flip][:, ::-1]
+    return np.array(nodes, dtype=object), xy, pairs, lines
 
 
 def _split_graph(
@@ -281,6 +282,28 @@ def _match_count(a: np.ndarray, b: np.ndarray, radius_m: float) -> int:
 # --------------------------------------------------------------------------- all
 
 
+def _lines(G: nx.Graph) -> np.ndarray:
+    return np.array([d["geometry"] for *_, d in G.edges(data=True) if d.get("geometry") is not None], dtype=object)
+
+
+def _share_near(lines: np.ndarray, others: np.ndarray, distance_m: float, step_m: float = 2.0) -> float:
+    # share of the length of ``lines`` within ``distance_m`` of ``others``,
+    # from points every ``step_m`` along them
+    lengths = shapely.length(lines) if len(lines) else np.zeros(0)
+    total = float(lengths.sum())
+    if total == 0:
+        return math.nan
+    if len(others) == 0:
+        return 0.0
+    counts = np.maximum(np.ceil(lengths / step_m).astype(int), 1)
+    line = np.repeat(np.arange(len(lines)), counts)
+    fraction = (np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts) + 0.5) / counts[line]
+    points = shapely.line_interpolate_point(lines[line], fraction, normalized=True)
+    hit = np.zeros(len(points), bool)
+    hit[shapely.STRtree(others).query(points, predicate="dwithin", distance=distance_m)[0]] = True
+    return float((hit * (lengths / counts)[line]).sum() / total)
+
+
 def compare_graphs(
     G_true: nx.Graph,
     G_pred: nx.Graph,
@@ -305,7 +328,9 @@ def compare_graphs(
     dict: ``apls``; ``intersection_f1_<r>m``, ``intersection_precision_<r>m``,
     ``intersection_recall_<r>m`` per radius; ``dead_end_f1`` (at the largest
     radius); ``length_true_m``, ``length_pred_m``, ``length_error``
-    (relative, signed); ``n_intersections_true``, ``n_intersections_pred``.
+    (relative, signed); ``length_recall`` / ``length_precision``: the share
+    of the true (extracted) length within the first radius of an extracted
+    (true) street; ``n_intersections_true``, ``n_intersections_pred``.
     """
     out: dict[str, float] = {"apls": apls(G_true, G_pred, **apls_params)}
     for r in radii_m:
@@ -320,5 +345,10 @@ def compare_graphs(
     length_true = sum(float(d["length"]) for *_, d in G_true.edges(data=True))
     length_pred = sum(float(d["length"]) for *_, d in G_pred.edges(data=True))
     out["length_true_m"], out["length_pred_m"] = length_true, length_pred
+    # where the length goes: true streets with an extracted one near them, and vice versa
+    near = max(radii_m[0], 0.0) if radii_m else 10.0
+    lines_true, lines_pred = _lines(G_true), _lines(G_pred)
+    out["length_recall"] = _share_near(lines_true, lines_pred, near)
+    out["length_precision"] = _share_near(lines_pred, lines_true, near)
     out["length_error"] = (length_pred - length_true) / length_true if length_true else (0.0 if length_pred == 0 else math.inf)
     return out

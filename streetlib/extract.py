@@ -20,9 +20,12 @@ fail on real streets (measured in ``benchmarks/extraction_roundtrip.py``):
 * no dilation (``dilation_px=0``): on 3 px streets it fuses streets less than
   about 25 m apart and costs 0.08 APLS on real tiles; holes and specks are
   still removed;
-* mirror padding before thinning (``pad_px``): OpenCV's Zhang-Suen never
-  thins the outermost rows and columns, which leaves forks wherever a street
-  leaves the image;
+* a one-pixel background frame before thinning (``pad_px=1``,
+  ``pad_mode="zero"``): OpenCV's Zhang-Suen never thins the outermost rows
+  and columns, which leaves forks wherever a street leaves the image; the
+  street ends then stop a pixel or two short of the border and are moved
+  onto it (``snap_border_px``). Mirror padding (``pad_mode="reflect"``)
+  scores the same on real tiles but loses streets that run along the border;
 * one junction per cluster of adjacent junction pixels, and consolidation of
   junctions joined by an edge shorter than ``junction_merge_m`` (the skeleton
   splits a crossing into two T junctions a pixel or two apart); the paper's
@@ -60,7 +63,6 @@ from scipy import sparse
 from scipy.sparse.csgraph import connected_components, depth_first_order
 
 from streetlib.errors import StreetlibError
-from streetlib.graph import add_street
 
 __all__ = [
     "DEFAULT_RESOLUTION_M",
@@ -124,6 +126,11 @@ _NEIGHBOURS = np.array([(-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -
 _BITS = (np.arange(256)[:, None] >> np.arange(8)) & 1  # neighbourhood code -> p2..p9
 
 
+def _cat(*parts) -> np.ndarray:
+    # np.r_ without its parsing overhead (it is called in every loop round)
+    return np.concatenate([np.atleast_1d(p) for p in parts])
+
+
 def _zhang_suen_tables() -> tuple[np.ndarray, np.ndarray]:
     # Deletion conditions of both sub-iterations as lookup tables over the 8-bit
     # neighbourhood code, exactly as cv2.ximgproc.thinning(THINNING_ZHANGSUEN).
@@ -138,7 +145,6 @@ def _zhang_suen_tables() -> tuple[np.ndarray, np.ndarray]:
 
 _ZS_TABLES = _zhang_suen_tables()
 _ZS_LUTS = tuple(t.astype(np.uint8) for t in _ZS_TABLES)
-_CODE_WEIGHTS = (1 << np.arange(8)).astype(np.int32)
 # correlation kernel giving each pixel its neighbourhood code (p2 = N is bit 0)
 _CODE_KERNEL = np.zeros((3, 3), np.float32)
 _CODE_KERNEL[_NEIGHBOURS[:, 0] + 1, _NEIGHBOURS[:, 1] + 1] = 1 << np.arange(8)
@@ -233,7 +239,7 @@ def clean(
         Dilation radius in pixels (a 3 x 3 square applied this many times;
         each adds one pixel on every side of a street). 0 skips it.
     min_hole_px : int
-        Background areas smaller than this (pixels, 4-connected) that do not
+        Background areas smaller than this (pixels, 8-connected) that do not
         touch the image border are filled. 0 skips it.
     min_speck_px : int
         Street areas smaller than this (pixels, 8-connected) that do not touch
@@ -249,14 +255,16 @@ def clean(
     if dilation_px > 0 and image.size:
         image = cv2.dilate(image, np.ones((3, 3), np.uint8), iterations=int(dilation_px))
     if min_hole_px > 0 and image.size:
-        image |= _small_interior_components(1 - image, min_hole_px, connectivity=4)
+        image |= _small_interior_components(1 - image, min_hole_px)
     if min_speck_px > 0 and image.size:
-        image &= ~_small_interior_components(image, min_speck_px, connectivity=8)
+        image &= 1 - _small_interior_components(image, min_speck_px)
     return image.astype(bool)
 
 
-def _small_interior_components(image01: np.ndarray, min_px: int, *, connectivity: int) -> np.ndarray:
-    n, labels = cv2.connectedComponents(image01, connectivity=connectivity)
+def _small_interior_components(image01: np.ndarray, min_px: int) -> np.ndarray:
+    # 0/1 image of the 8-connected components of ``image01`` smaller than
+    # ``min_px`` pixels that do not touch the border
+    n, labels = cv2.connectedComponents(image01, connectivity=8, ltype=cv2.CV_32S)
     area = np.bincount(labels.ravel(), minlength=n)
     small = area < min_px
     small[0] = False  # label 0 is the other class
@@ -515,7 +523,7 @@ class StreetEdges:
             return np.zeros(0)
         step = np.hypot(*np.diff(self.coords, axis=0).T)
         step[self.ptr[1:-1] - 1] = 0.0  # no step from one edge into the next
-        cum = np.r_[0.0, np.cumsum(step)]
+        cum = _cat(0.0, np.cumsum(step))
         return cum[self.ptr[1:] - 1] - cum[self.ptr[:-1]]
 
     def select(self, keep: np.ndarray) -> "StreetEdges":
@@ -526,7 +534,7 @@ class StreetEdges:
             u=self.u[keep],
             v=self.v[keep],
             coords=self.coords[np.repeat(keep, sizes)],
-            ptr=np.r_[0, np.cumsum(sizes[keep])],
+            ptr=_cat(0, np.cumsum(sizes[keep])),
         )
 
     def to_networkx(self) -> nx.MultiGraph:
@@ -559,12 +567,14 @@ def merge_redundant_vertices(pg: PixelGraph, *, cluster_junctions: bool = False)
     node_of_pixel = np.full(len(pg.rc), -1)
     if cluster_junctions:
         junction = degree >= 3
-        n_j = int(junction.sum())
-        jid = np.full(len(pg.rc), -1)
-        jid[junction] = np.arange(n_j)
-        inside = pg.edges[junction[pg.edges[:, 0]] & junction[pg.edges[:, 1]]]
-        adjacency = sparse.coo_matrix((np.ones(len(inside)), (jid[inside[:, 0]], jid[inside[:, 1]])), shape=(n_j, n_j))
-        n_clusters, cluster = connected_components(adjacency, directed=False)
+        # clusters of 8-adjacent junction pixels, labelled on the image
+        if junction.any():
+            canvas = np.zeros(pg.shape, np.uint8)
+            canvas[pg.rc[junction, 0], pg.rc[junction, 1]] = 1
+            n_labels, labels = cv2.connectedComponents(canvas, connectivity=8, ltype=cv2.CV_32S)
+            n_clusters, cluster = n_labels - 1, labels[pg.rc[junction, 0], pg.rc[junction, 1]] - 1
+        else:
+            n_clusters, cluster = 0, np.zeros(0, int)
         ends = np.flatnonzero(degree == 1)
         node_of_pixel[junction] = cluster
         node_of_pixel[ends] = n_clusters + np.arange(ends.size)
@@ -587,7 +597,7 @@ def _walk_chains(ce: np.ndarray, n_chain: int, seeds: np.ndarray) -> tuple[np.nd
     # order and where each chain starts in it.
     root = n_chain
     walk = sparse.csr_matrix(
-        (np.ones(len(ce) + len(seeds)), (np.r_[ce[:, 0], np.full(len(seeds), root)], np.r_[ce[:, 1], seeds])),
+        (np.ones(len(ce) + len(seeds)), (_cat(ce[:, 0], np.full(len(seeds), root)), _cat(ce[:, 1], seeds))),
         shape=(n_chain + 1, n_chain + 1),
     )
     order, predecessor = depth_first_order(walk, root, directed=False, return_predecessors=True)
@@ -636,9 +646,9 @@ def _trace(pg: PixelGraph, node_of_pixel: np.ndarray, node_rc: np.ndarray) -> St
             )
             seeds = rest[np.unique(label, return_index=True)[1]]
             ring_order, ring_starts = _walk_chains(ce, n_chain, seeds)
-            starts = np.r_[starts, ring_starts + order.size]
-            order = np.r_[order, ring_order]
-        stops = np.r_[starts[1:], order.size]
+            starts = _cat(starts, ring_starts + order.size)
+            order = _cat(order, ring_order)
+        stops = _cat(starts[1:], order.size)
 
         # the node(s) each chain end touches: at most two per chain pixel
         touch = ((cid[e[:, 0]] >= 0) & (node_b >= 0)) | ((cid[e[:, 1]] >= 0) & (node_a >= 0))
@@ -647,7 +657,7 @@ def _trace(pg: PixelGraph, node_of_pixel: np.ndarray, node_rc: np.ndarray) -> St
         tn = np.where(side, node_b[touch], node_a[touch])
         sort = np.argsort(tp, kind="stable")
         tp, tn = tp[sort], tn[sort]
-        firsts = np.r_[True, tp[1:] != tp[:-1]][: tp.size]
+        firsts = _cat(True, tp[1:] != tp[:-1])[: tp.size]
         touch1, touch2 = np.full(n_chain, -1), np.full(n_chain, -1)
         touch1[tp[firsts]] = tn[firsts]
         touch2[tp[~firsts]] = tn[~firsts]
@@ -662,13 +672,13 @@ def _trace(pg: PixelGraph, node_of_pixel: np.ndarray, node_rc: np.ndarray) -> St
         ok = (u >= 0) & (v >= 0)  # a chain hanging free at one end cannot occur on a skeleton
         starts, stops, u, v = starts[ok], stops[ok], u[ok], v[ok]
         sizes = stops - starts + 2
-        ptr = np.r_[0, np.cumsum(sizes)]
+        ptr = _cat(0, np.cumsum(sizes))
         coords = np.empty((ptr[-1], 2))
         coords[ptr[:-1]] = node_rc[u]
         coords[ptr[1:] - 1] = node_rc[v]
         count = stops - starts
-        source = np.arange(count.sum()) + np.repeat(starts - np.r_[0, np.cumsum(count)[:-1]], count)
-        target = np.arange(count.sum()) + np.repeat(ptr[:-1] + 1 - np.r_[0, np.cumsum(count)[:-1]], count)
+        source = np.arange(count.sum()) + np.repeat(starts - _cat(0, np.cumsum(count)[:-1]), count)
+        target = np.arange(count.sum()) + np.repeat(ptr[:-1] + 1 - _cat(0, np.cumsum(count)[:-1]), count)
         coords[target] = pixel_rc[source]
         parts_u.append(u)
         parts_v.append(v)
@@ -681,7 +691,7 @@ def _trace(pg: PixelGraph, node_of_pixel: np.ndarray, node_rc: np.ndarray) -> St
         u=np.concatenate(parts_u).astype(int),
         v=np.concatenate(parts_v).astype(int),
         coords=np.concatenate(parts_coords),
-        ptr=np.r_[0, np.cumsum(sizes)],
+        ptr=_cat(0, np.cumsum(sizes)),
     )
 
 
@@ -842,10 +852,10 @@ def _merge_degree_two(edges: StreetEdges) -> StreetEdges:
     merged = StreetEdges(
         shape=edges.shape,
         node_rc=edges.node_rc,
-        u=np.r_[u[keep], np.array(new_u, dtype=int)],
-        v=np.r_[v[keep], np.array(new_v, dtype=int)],
+        u=_cat(u[keep], np.array(new_u, dtype=int)),
+        v=_cat(v[keep], np.array(new_v, dtype=int)),
         coords=np.concatenate(segments),
-        ptr=np.r_[0, np.cumsum([len(s) for s in segments])].astype(int),
+        ptr=_cat(0, np.cumsum([len(s) for s in segments])).astype(int),
     )
     return _drop_isolated(merged)
 
@@ -878,45 +888,80 @@ def georeference(
     larger), ``graph["crs"]``.
     """
     G = nx.Graph(crs=crs)
+    edges = _split_parallel(edges)
     node_xy = _to_xy(edges.node_rc, transform)
     # networkx's add_* methods cost ~10 us per item; the adjacency dicts are
     # filled directly (the documented data structure of nx.Graph)
-    n = len(node_xy)
     G._node.update((i, {"x": x, "y": y}) for i, (x, y) in enumerate(node_xy.tolist()))
-    G._adj.update((i, {}) for i in range(n))
+    G._adj.update((i, {}) for i in range(len(node_xy)))
     m = len(edges.u)
     if m == 0:
         return G
     if smooth_iterations > 0:
         edges = _smooth(edges, int(smooth_iterations))
-    keep = _douglas_peucker(edges, simplify_m / _pixel_size(transform)) if simplify_m > 0 else None
-    coords, ptr = (edges.coords, edges.ptr) if keep is None else (edges.coords[keep], np.r_[0, np.cumsum(np.add.reduceat(keep, edges.ptr[:-1]))])
     flip = edges.u > edges.v
     a, b = np.where(flip, edges.v, edges.u), np.where(flip, edges.u, edges.v)
     # reverse the flipped edges' coordinates, in one gather
-    sizes = np.diff(ptr)
-    pos = np.arange(ptr[-1]) - np.repeat(ptr[:-1], sizes)
-    pos = np.where(np.repeat(flip, sizes), np.repeat(sizes, sizes) - 1 - pos, pos) + np.repeat(ptr[:-1], sizes)
-    xy = _to_xy(coords[pos], transform)
-    lines = shapely.linestrings(xy, indices=np.repeat(np.arange(m), sizes))
-    lengths = shapely.length(lines).tolist()
-    key = a * (n + 1) + b
-    _, first = np.unique(key, return_index=True)
-    single = np.zeros(m, bool)
-    single[first] = True
+    sizes = np.diff(edges.ptr)
+    start = np.repeat(edges.ptr[:-1], sizes)
+    pos = np.arange(edges.ptr[-1]) - start
+    pos = np.where(np.repeat(flip, sizes), np.repeat(sizes, sizes) - 1 - pos, pos) + start
+    lines = shapely.linestrings(_to_xy(edges.coords[pos], transform), indices=np.repeat(np.arange(m), sizes))
+    if simplify_m > 0:
+        simple = shapely.simplify(lines, simplify_m, preserve_topology=False)
+        # a loop must stay a loop: Douglas-Peucker may fold it onto a segment
+        folded = (edges.u == edges.v) & (shapely.get_num_coordinates(simple) < 4)
+        lines = np.where(folded, lines, simple)
     adj = G._adj
-    for i, j, line, length, alone in zip(a.tolist(), b.tolist(), lines.tolist(), lengths, single.tolist()):
-        if alone:
-            data = {"geometry": line, "length": length}
-            adj[i][j] = data
-            adj[j][i] = data
-    for k in np.flatnonzero(~single).tolist():  # a second street between the same two nodes
-        add_street(G, int(a[k]), int(b[k]), lines[k])
+    for i, j, line, length in zip(a.tolist(), b.tolist(), lines.tolist(), shapely.length(lines).tolist()):
+        data = {"geometry": line, "length": length}
+        adj[i][j] = data
+        adj[j][i] = data
     return G
 
 
 def _pixel_size(transform: Affine) -> float:
     return math.sqrt(abs(transform.a * transform.e - transform.b * transform.d))
+
+
+def _split_parallel(edges: StreetEdges) -> StreetEdges:
+    # A simple graph holds one edge per node pair and one loop per node: a
+    # second street between two nodes is cut in two at its middle point, a
+    # second loop in three (few per tile, so a loop per such edge is fine).
+    a, b = np.minimum(edges.u, edges.v), np.maximum(edges.u, edges.v)
+    key = a * (len(edges.node_rc) + 1) + b
+    first = np.zeros(len(key), bool)
+    first[np.unique(key, return_index=True)[1]] = True
+    if first.all():
+        return edges
+    node_rc = [edges.node_rc]
+    next_node = len(edges.node_rc)
+    u, v, pieces = [], [], []
+    for k in np.flatnonzero(~first).tolist():
+        pts = edges.coords[edges.ptr[k]:edges.ptr[k + 1]]
+        parts = 3 if edges.u[k] == edges.v[k] else 2
+        while len(pts) < parts + 2:  # too few points to cut at: add midpoints
+            dense = np.empty((2 * len(pts) - 1, 2))
+            dense[0::2], dense[1::2] = pts, (pts[:-1] + pts[1:]) / 2
+            pts = dense
+        cuts = [round(i * (len(pts) - 1) / parts) for i in range(parts + 1)]
+        ends = [int(edges.u[k])] + list(range(next_node, next_node + parts - 1)) + [int(edges.v[k])]
+        node_rc.append(pts[cuts[1:-1]])
+        next_node += parts - 1
+        for i in range(parts):
+            u.append(ends[i])
+            v.append(ends[i + 1])
+            pieces.append(pts[cuts[i]:cuts[i + 1] + 1])
+    keep = edges.select(first)
+    sizes = [len(p) for p in pieces]
+    return StreetEdges(
+        shape=edges.shape,
+        node_rc=np.concatenate(node_rc),
+        u=_cat(keep.u, np.array(u, dtype=int)),
+        v=_cat(keep.v, np.array(v, dtype=int)),
+        coords=np.concatenate([keep.coords, *pieces]),
+        ptr=_cat(keep.ptr[:-1], keep.ptr[-1] + _cat(0, np.cumsum(sizes))).astype(int),
+    )
 
 
 def _smooth(edges: StreetEdges, iterations: int) -> StreetEdges:
@@ -928,55 +973,6 @@ def _smooth(edges: StreetEdges, iterations: int) -> StreetEdges:
     for _ in range(iterations):
         coords[at] = (coords[at - 1] + 2 * coords[at] + coords[at + 1]) / 4
     return dataclasses.replace(edges, coords=coords)
-
-
-def _douglas_peucker(edges: StreetEdges, tolerance_px: float) -> np.ndarray:
-    # Douglas-Peucker on every edge at once: each round splits every open
-    # span at its farthest point while that lies beyond the tolerance. Returns
-    # the bool mask of coordinates kept (both ends of every edge are).
-    full = edges.coords
-    # a point in line with its neighbours never decides a split: drop them first
-    bend = np.ones(len(full), bool)
-    d = np.diff(full, axis=0)
-    turn = np.abs(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]) > 1e-9
-    bend[1:-1] = turn | ((d[:-1] * d[1:]).sum(1) <= 0)  # also keep reversals
-    bend[edges.ptr[:-1]] = True
-    bend[edges.ptr[1:] - 1] = True
-    where = np.flatnonzero(bend)
-    coords = full[where]
-    ptr = np.r_[0, np.cumsum(np.add.reduceat(bend, edges.ptr[:-1]))]
-    keep = np.zeros(len(coords), bool)
-    keep[ptr[:-1]] = True
-    keep[ptr[1:] - 1] = True
-    lo, hi = ptr[:-1], ptr[1:] - 1
-    is_loop = edges.u == edges.v
-    while lo.size:
-        inner = hi - lo - 1
-        active = inner > 0
-        lo, hi, is_loop, inner = lo[active], hi[active], is_loop[active], inner[active]
-        if lo.size == 0:
-            break
-        span = np.repeat(np.arange(lo.size), inner)
-        idx = np.arange(inner.sum()) - np.repeat(np.cumsum(inner) - inner, inner) + np.repeat(lo + 1, inner)
-        p, a, b = coords[idx], coords[lo[span]], coords[hi[span]]
-        ab = b - a
-        norm = np.hypot(ab[:, 0], ab[:, 1])
-        cross = np.abs(ab[:, 0] * (p[:, 1] - a[:, 1]) - ab[:, 1] * (p[:, 0] - a[:, 0]))
-        # a span whose ends coincide (a loop) measures distance to that point
-        dist = np.where(norm > 0, cross / np.where(norm > 0, norm, 1), np.hypot(*(p - a).T))
-        starts = np.r_[0, np.cumsum(inner)[:-1]]
-        far = np.maximum.reduceat(dist, starts)
-        split = far > tolerance_px
-        split |= is_loop & (inner >= 2) & (far > 0)  # a loop keeps a point or two so that it stays a loop
-        at = np.flatnonzero(dist == np.repeat(far, inner))
-        first = at[np.r_[True, span[at][1:] != span[at][:-1]]]  # the first farthest point of each span
-        mid = idx[first][split]
-        keep[mid] = True
-        lo, hi = np.r_[lo[split], mid], np.r_[mid, hi[split]]
-        is_loop = np.zeros(lo.size, bool)
-    out = np.zeros(len(full), bool)
-    out[where[keep]] = True
-    return out
 
 
 def _to_xy(rc: np.ndarray, transform: Affine) -> np.ndarray:

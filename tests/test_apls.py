@@ -78,3 +78,10 @@ def test_compare_graphs_reports_every_score():
     for key in ("apls", "intersection_f1_10m", "intersection_f1_20m", "dead_end_f1", "length_error"):
         assert key in out
     assert out["length_error"] == pytest.approx(-100 / 2400)
+
+
+def test_length_recall_and_precision():
+    full, cut = grid(), grid(drop=2)
+    out = compare_graphs(full, cut)
+    assert out["length_precision"] == pytest.approx(1.0)
+    assert out["length_recall"] == pytest.approx(2300 / 2400, abs=0.01)
