@@ -1,0 +1,183 @@
+"""Does the cGAN learn? Synthesized layouts vs real ones on the paper's five metrics, next to two nulls.
+
+For the held-out tiles of a dataset (default: the test split of the
+checkpoint's dataset):
+
+- **real**: the tiles' own street rasters;
+- **synthesized**: ``--samples`` layouts per tile from its conditions
+  (:func:`streetlib.synthesize.synthesize`, dropout ``--dropout`` in ``--where``);
+- **null: grid**: a regular street grid, 3 px streets, with a random offset per
+  tile, whose spacing gives the real tiles' mean block count (so "the real mean
+  block size", measured the same way, after extraction);
+- **null: random train tile**: for each held-out tile, the street raster of a
+  random training tile (seeded).
+
+Every raster, real ones included, goes through the same extraction
+(:func:`streetlib.extract.extract_graph`, default method) and
+:func:`streetlib.metrics.layout_metrics` (seeded); each set is compared with
+the real set by :func:`streetlib.metrics.compare_sets` (Wasserstein-1 divided
+by the real standard deviation, and the two-sample KS statistic). Lower is
+closer. A metric counts as *beaten* when the synthesized set is closer than a
+null on that statistic.
+
+Also measures diversity: mean pairwise pixel disagreement of 8 samples per
+tile for each dropout rate, in all / structure / texture blocks.
+
+Usage::
+
+    .venv/bin/python benchmarks/sample_quality.py --checkpoint runs/sample/cgan/last.pt
+    .venv/bin/python benchmarks/sample_quality.py --checkpoint runs/world/cgan/last.pt --data data/world128 \\
+        --out runs/world/sample_quality
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+SETS = ("synthesized", "null: grid", "null: random train tile")
+
+
+def grid_raster(size: int, spacing_px: float, offset: tuple[float, float], width_px: int = 3) -> np.ndarray:
+    """A regular street grid (uint8 255/0), lines every ``spacing_px`` from ``offset``."""
+    image = np.zeros((size, size), np.uint8)
+    half = width_px // 2
+    for axis, start in enumerate(offset):
+        for position in np.arange(start, size, spacing_px):
+            p = int(round(position))
+            lo, hi = max(0, p - half), min(size, p + half + 1)
+            if axis == 0:
+                image[:, lo:hi] = 255
+            else:
+                image[lo:hi, :] = 255
+    return image
+
+
+def metrics_of(raster: np.ndarray, tile, seed: int, area_km2: float) -> dict:
+    from streetlib.extract import extract_graph
+    from streetlib.metrics import block_count, layout_metrics
+
+    G = extract_graph(raster, transform=tile.transform, crs=tile.crs)
+    row = layout_metrics(G, seed=seed, area_km2=area_km2)
+    row["block_count"] = block_count(G)
+    return row
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--checkpoint", required=True, help="cGAN checkpoint (runs/NAME/cgan/last.pt)")
+    parser.add_argument("--data", help="dataset (default: the checkpoint profile's data)")
+    parser.add_argument("--split", default="test")
+    parser.add_argument("--samples", type=int, default=2, help="synthesized layouts per held-out tile")
+    parser.add_argument("--dropout", type=float, default=0.95)
+    parser.add_argument("--where", default="all")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--diversity-rates", type=float, nargs="*", default=[0.0, 0.5, 0.8, 0.9, 0.95, 0.99])
+    parser.add_argument("--diversity-tiles", type=int, default=8)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--out", help="directory for the tables (JSON + CSV) and a figure")
+    args = parser.parse_args(argv)
+
+    import torch
+    from tqdm.auto import tqdm
+
+    from streetlib.dataset import load_manifest, read_tile, tile_ids
+    from streetlib.metrics import PAPER_METRICS, compare_sets
+    from streetlib.synthesize import diversity, load_synthesizer
+
+    torch.set_num_threads(args.threads)
+    started = time.perf_counter()
+    synth = load_synthesizer(args.checkpoint)
+    data = args.data or synth.profile.data
+    manifest = load_manifest(data)
+    held_out = [read_tile(data, t, manifest) for t in tile_ids(manifest, args.split)]
+    train_ids = tile_ids(manifest, "train")
+    size = manifest["tile_size_px"]
+    area_km2 = (size * manifest["resolution_m"] / 1000.0) ** 2
+    rng = np.random.default_rng(args.seed)
+
+    rows: dict[str, list[dict]] = {"real": [], **{name: [] for name in SETS}}
+    for i, tile in enumerate(tqdm(held_out, desc="real + synthesized", unit="tile")):
+        rows["real"].append(metrics_of(tile.streets, tile, args.seed + i, area_km2))
+        samples = synth.sample(tile, n=args.samples, dropout=args.dropout, where=args.where, seed=args.seed + i)
+        for sample in samples:
+            rows["synthesized"].append(metrics_of(sample, tile, args.seed + i, area_km2))
+        other = read_tile(data, train_ids[int(rng.integers(len(train_ids)))], manifest)
+        rows["null: random train tile"].append(metrics_of(other.streets, tile, args.seed + i, area_km2))
+
+    # the grid spacing whose block count matches the real mean (searched on a few offsets)
+    target_blocks = float(np.mean([r["block_count"] for r in rows["real"]]))
+    probe = held_out[0]
+    best = None
+    for spacing in np.arange(8.0, size / 1.5, 2.0):
+        blocks = np.mean([
+            metrics_of(grid_raster(size, spacing, (o, o)), probe, 0, area_km2)["block_count"]
+            for o in (spacing / 4, spacing / 2)
+        ])
+        if best is None or abs(blocks - target_blocks) < best[1]:
+            best = (float(spacing), abs(blocks - target_blocks), float(blocks))
+    spacing = best[0]
+    for i, tile in enumerate(tqdm(held_out, desc="grid null", unit="tile")):
+        offset = tuple(float(v) for v in rng.uniform(0, spacing, 2))
+        rows["null: grid"].append(metrics_of(grid_raster(size, spacing, offset), tile, args.seed + i, area_km2))
+
+    tables = {name: compare_sets(rows["real"], rows[name]) for name in SETS}
+    print(f"\ncheckpoint {args.checkpoint}; data {data} ({args.split}: {len(held_out)} tiles, "
+          f"{args.samples} samples each, dropout {args.dropout:g} in {args.where}); grid spacing {spacing:g} px "
+          f"= {spacing * manifest['resolution_m']:g} m ({best[2]:.1f} blocks vs real mean {target_blocks:.1f})\n")
+    print("| metric | real mean | synthesized mean | W1/σ synthesized | W1/σ grid | W1/σ random train tile "
+          "| KS synthesized | KS grid | KS random train tile |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    beats = {"wasserstein_normalised": 0, "ks_statistic": 0}
+    for metric in PAPER_METRICS:
+        s, g, r = (tables[name].loc[metric] for name in SETS)
+        for stat in beats:
+            if s[stat] < g[stat] and s[stat] < r[stat]:
+                beats[stat] += 1
+        print(f"| {metric} | {s['real_mean']:.4g} | {s['synthesized_mean']:.4g} | "
+              f"{s['wasserstein_normalised']:.3f} | {g['wasserstein_normalised']:.3f} | {r['wasserstein_normalised']:.3f} | "
+              f"{s['ks_statistic']:.3f} | {g['ks_statistic']:.3f} | {r['ks_statistic']:.3f} |")
+    print(f"\nsynthesized closer than both nulls: {beats['wasserstein_normalised']}/5 metrics on W1/σ, "
+          f"{beats['ks_statistic']}/5 on KS")
+
+    tiles_for_diversity = held_out[:: max(1, len(held_out) // args.diversity_tiles)][: args.diversity_tiles]
+    spread = {}
+    for where in ("all", "structure", "texture"):
+        spread[where] = diversity(synth, tiles_for_diversity, rates=args.diversity_rates, where=where, n=8, seed=args.seed)
+    print(f"\ndiversity: mean pairwise pixel disagreement of 8 samples, {len(tiles_for_diversity)} held-out tiles "
+          "(street fraction of the samples in brackets)\n")
+    print("| dropout | " + " | ".join(spread) + " |")
+    print("| ---: | " + " | ".join("---:" for _ in spread) + " |")
+    for rate in args.diversity_rates:
+        cells = [f"{spread[w][rate]['disagreement']:.4f} ({spread[w][rate]['street_fraction']:.3f})" for w in spread]
+        print(f"| {rate:g} | " + " | ".join(cells) + " |")
+    print(f"\n{time.perf_counter() - started:.0f} s")
+
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        for name, table in tables.items():
+            table.to_csv(out / f"compare_{name.replace(': ', '_').replace(' ', '_')}.csv")
+        (out / "summary.json").write_text(json.dumps({
+            "checkpoint": str(args.checkpoint), "data": str(data), "split": args.split, "tiles": len(held_out),
+            "samples_per_tile": args.samples, "dropout": args.dropout, "where": args.where,
+            "grid_spacing_px": spacing, "beats_both_nulls": beats,
+            "diversity": {w: {str(k): v for k, v in d.items()} for w, d in spread.items()},
+            "rows": rows,
+        }, indent=1, default=float) + "\n")
+        from streetlib.plot import plot_metric_distributions, save_figure
+
+        save_figure(plot_metric_distributions(rows["real"], rows["synthesized"]), out / "distributions.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+# The offline default: CPU, small widths, the bundled sample dataset (128 px tiles,
+# F_s 16 x 16). Autoencoder + cGAN train in under 10 minutes on 2 CPU cores.
+# Values marked "paper" are the paper's; everything else is ours (README table
+# "ours, not the paper's"). Paths are relative to the working directory.
+name: sample
+tile_size_px: 128
+seed: 0
+data: data/sample
+run: runs/sample
+device: auto
+encoding:
+  landuse: code          # the paper's single land-use band
+  terrain: elevation     # the paper's elevation band
+autoencoder:
+  width: 8
+  max_width: 32
+  res_blocks: 2
+  feature_channels: 8
+generator:
+  width: 32
+  max_width: 64
+  down_blocks: 1
+  res_blocks: 6
+  dropout_res_blocks: [0, 1, 2, 3, 4, 5]   # paper: six residual blocks
+  dropout_up_blocks: [0, 1]                # paper: two upsampling blocks
+  train_dropout: 0.5                       # paper
+discriminator:
+  width: 8
+  max_width: 32
+  patch_px: 64           # paper: 64 x 64 patches
+  dropout: 0.5           # paper
+  head_blocks: 1
+train_autoencoder:
+  steps: 300
+  batch_size: 8
+  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 300, lr_gamma: 0.1}   # paper
+  sample_every: 100
+  checkpoint_every: 100
+  eval_every: 25
+train_cgan:
+  steps: 600
+  batch_size: 8
+  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 300, lr_gamma: 0.1}   # paper
+  sample_every: 100
+  checkpoint_every: 100
+  l1_weight: 0.0         # paper: least-squares losses only
+loader:
+  workers: 0
+  augment: true
+  select_split: test
+  sample_tiles: 4

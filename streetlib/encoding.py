@@ -1,0 +1,158 @@
+"""The one condition encoding: raw bands -> network input, and streets <-> network target.
+
+Every network input is made by :func:`encode_conditions` and every street
+raster crosses the network boundary through :func:`streets_to_target` /
+:func:`target_to_streets`; nothing else normalises data.
+
+Default (the paper's three single bands, in its order I_e, I_p, I_l):
+
+======  =============================================================  ========
+band    value                                                          range
+======  =============================================================  ========
+0       (elevation - tile mean) / ``elevation_scale_m`` (100 m)         [-1, 1] clipped
+1       log1p(population) / log1p(``population_max``) (50 000 /km²)     [0, 1] clipped
+2       land-use code / 9 (codes of :mod:`streetlib.legend`)            [0, 1]
+======  =============================================================  ========
+
+Why these constants: elevation is centred per tile because the street layout
+depends on relief, not on height above sea level, and is divided by a fixed
+scale (not the tile's own spread) so a flat tile stays flat instead of having
+its noise blown up. Population densities span four orders of magnitude, so
+they are log-scaled against a fixed maximum. A missing DEM (constant 0) gives
+an all-zero elevation band.
+
+Options (:class:`streetlib.nn.options.Encoding`): ``landuse="onehot"``
+replaces band 2 by ten 0/1 bands (one per code) so that the network does not
+read an order into category codes; ``terrain="slope"`` replaces band 0 by the
+slope magnitude |grad z| / ``slope_scale`` (0.3 rise/run = 1) in [0, 1], and
+``terrain="elevation+slope"`` keeps both. Channel order is always terrain,
+population, land use.
+
+Street rasters (uint8, 255 street / 0 background) map linearly to [-1, 1]
+(the generator ends in tanh); back, values are rounded to uint8 so the
+extraction threshold of 127 means "network output >= 0".
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from streetlib.nn.options import Encoding
+
+N_LANDUSE_CODES = 10
+MAX_LANDUSE_CODE = N_LANDUSE_CODES - 1
+
+
+def _as_tensor(array: Any) -> torch.Tensor:
+    if isinstance(array, torch.Tensor):
+        return array
+    return torch.from_numpy(np.ascontiguousarray(array))
+
+
+def encode_conditions(
+    landuse: Any,
+    population: Any,
+    elevation: Any,
+    *,
+    encoding: Encoding = Encoding(),
+    resolution_m: float = 5.0,
+) -> torch.Tensor:
+    """Raw condition bands -> network input.
+
+    Parameters
+    ----------
+    landuse : uint8 (..., H, W), land-use codes 0..9 (numpy or torch)
+    population : float (..., H, W), persons per km², >= 0
+    elevation : float (..., H, W), metres
+    encoding : which bands and constants (default: the paper's three bands)
+    resolution_m : pixel size in metres (only used for the slope band)
+
+    Returns
+    -------
+    float32 tensor (..., C, H, W) with ``C = encoding.channels``, on the
+    device of ``landuse``; values as in the module table. Leading dimensions
+    (e.g. a batch) are kept.
+    """
+    landuse_t = _as_tensor(landuse)
+    device = landuse_t.device
+    population_t = _as_tensor(population).to(device=device, dtype=torch.float32)
+    elevation_t = _as_tensor(elevation).to(device=device, dtype=torch.float32)
+    if not (landuse_t.shape == population_t.shape == elevation_t.shape) or landuse_t.dim() < 2:
+        raise ValueError(
+            f"condition bands must share one (..., H, W) shape, got land use {tuple(landuse_t.shape)}, "
+            f"population {tuple(population_t.shape)}, elevation {tuple(elevation_t.shape)}"
+        )
+    bands: list[torch.Tensor] = []
+    if encoding.terrain in ("elevation", "elevation+slope"):
+        centred = elevation_t - elevation_t.mean(dim=(-2, -1), keepdim=True)
+        bands.append((centred / encoding.elevation_scale_m).clamp(-1.0, 1.0))
+    if encoding.terrain in ("slope", "elevation+slope"):
+        bands.append((slope(elevation_t, resolution_m) / encoding.slope_scale).clamp(0.0, 1.0))
+    bands.append(torch.log1p(population_t.clamp(min=0.0)) / math.log1p(encoding.population_max))
+    bands[-1] = bands[-1].clamp(0.0, 1.0)
+    codes = landuse_t.long().clamp(0, MAX_LANDUSE_CODE)
+    if encoding.landuse == "onehot":
+        onehot = F.one_hot(codes, N_LANDUSE_CODES).to(torch.float32)  # (..., H, W, 10)
+        bands.extend(onehot.movedim(-1, 0).unbind(0))
+    else:
+        bands.append(codes.to(torch.float32) / MAX_LANDUSE_CODE)
+    return torch.stack(bands, dim=-3)
+
+
+def encode_item(item: Mapping[str, Any], *, encoding: Encoding, resolution_m: float) -> torch.Tensor:
+    """:func:`encode_conditions` of a mapping with ``landuse``, ``population``, ``elevation``
+    (a :class:`~streetlib.dataset.TileDataset` item, a batch of them, or a tile's bands)."""
+    return encode_conditions(
+        item["landuse"], item["population"], item["elevation"], encoding=encoding, resolution_m=resolution_m
+    )
+
+
+def slope(elevation: torch.Tensor, resolution_m: float) -> torch.Tensor:
+    """Slope magnitude |grad z| (rise/run, dimensionless) by central differences.
+
+    Parameters
+    ----------
+    elevation : float32 (..., H, W), metres
+    resolution_m : pixel size, metres
+
+    Returns
+    -------
+    float32 (..., H, W), >= 0; one-sided differences at the borders.
+    """
+    dz_dy, dz_dx = torch.gradient(elevation, spacing=resolution_m, dim=(-2, -1))
+    return torch.sqrt(dz_dx * dz_dx + dz_dy * dz_dy)
+
+
+def streets_to_target(streets: Any) -> torch.Tensor:
+    """Street raster -> network target.
+
+    Parameters
+    ----------
+    streets : uint8 (..., H, W), 255 street / 0 background
+
+    Returns
+    -------
+    float32 (..., 1, H, W) in [-1, 1]: 1 street, -1 background.
+    """
+    x = _as_tensor(streets).to(torch.float32)
+    return (x / 127.5 - 1.0).unsqueeze(-3)
+
+
+def target_to_streets(x: torch.Tensor) -> np.ndarray:
+    """Network output in [-1, 1] -> street raster.
+
+    Parameters
+    ----------
+    x : float (..., 1, H, W), values in [-1, 1] (clipped)
+
+    Returns
+    -------
+    uint8 numpy array (..., H, W), 0..255; > 127 where ``x >= 0`` (to rounding).
+    """
+    x = x.detach().to(torch.float32).clamp(-1.0, 1.0).squeeze(-3)
+    return ((x + 1.0) * 127.5).round().to(torch.uint8).cpu().numpy()

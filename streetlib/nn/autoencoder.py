@@ -1,0 +1,99 @@
+"""Autoencoder A: condition bands (C_in x S x S) -> F_s (feature_channels x S/8 x S/8) -> reconstruction.
+
+Paper ("Autoencoder"): encoder = input layer, downsampling blocks, residual
+blocks, output layer producing F_s (64 x 64 for a 512 tile); the decoder is
+symmetric (input layer, residual blocks, upsampling blocks, output layer).
+Ours: three :class:`~streetlib.nn.blocks.DownBlock` s (the 1/8 scale), a tanh
+on F_s so the generator's input is bounded, and a linear output layer
+(encoded conditions are not all in one range).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from streetlib.errors import StreetlibError
+from streetlib.nn.blocks import ConvBNReLU, DownBlock, ResBlock, UpBlock, widths
+from streetlib.nn.options import AutoencoderOptions
+
+#: F_s is the tile downsampled this many times
+SCALE = 8
+N_DOWN = 3
+
+
+class Encoder(nn.Module):
+    """(B, C_in, S, S) float -> F_s (B, feature_channels, S/8, S/8) in [-1, 1]."""
+
+    def __init__(self, in_channels: int, options: AutoencoderOptions):
+        super().__init__()
+        w = widths(options.width, options.max_width, N_DOWN)
+        self.input = ConvBNReLU(in_channels, w[0], 7)
+        self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1]) for i in range(N_DOWN)))
+        self.res = nn.Sequential(*(ResBlock(w[-1]) for _ in range(options.res_blocks)))
+        self.output = nn.Sequential(nn.Conv2d(w[-1], options.feature_channels, 3, padding=1), nn.Tanh())
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.output(self.res(self.down(self.input(x))))
+
+
+class Decoder(nn.Module):
+    """F_s (B, feature_channels, S/8, S/8) -> reconstruction (B, C_in, S, S), unbounded."""
+
+    def __init__(self, out_channels: int, options: AutoencoderOptions):
+        super().__init__()
+        w = widths(options.width, options.max_width, N_DOWN)[::-1]
+        self.input = ConvBNReLU(options.feature_channels, w[0], 3)
+        self.res = nn.Sequential(*(ResBlock(w[0]) for _ in range(options.res_blocks)))
+        self.up = nn.Sequential(*(UpBlock(w[i], w[i + 1]) for i in range(N_DOWN)))
+        self.output = nn.Conv2d(w[-1], out_channels, 7, padding=3, padding_mode="reflect")
+
+    def forward(self, f: torch.Tensor) -> torch.Tensor:
+        return self.output(self.up(self.res(self.input(f))))
+
+
+class Autoencoder(nn.Module):
+    """A = decoder(encoder(x)); ``forward`` returns (reconstruction, F_s)."""
+
+    def __init__(self, in_channels: int, options: AutoencoderOptions, tile_size_px: int):
+        super().__init__()
+        check_tile_size(tile_size_px)
+        if min(options.width, options.max_width, options.feature_channels) < 1 or options.res_blocks < 0:
+            raise StreetlibError(
+                f"autoencoder: width, max_width and feature_channels must be >= 1 and res_blocks >= 0, got {options}"
+            )
+        self.in_channels = in_channels
+        self.tile_size_px = tile_size_px
+        self.encoder = Encoder(in_channels, options)
+        self.decoder = Decoder(in_channels, options)
+
+    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        f = self.encoder(x)
+        return self.decoder(f), f
+
+
+def check_tile_size(tile_size_px: int) -> None:
+    """F_s needs the tile to be a multiple of 8 and at least 32 px (F_s >= 4 x 4)."""
+    if tile_size_px % SCALE or tile_size_px < 4 * SCALE:
+        raise StreetlibError(
+            f"tile_size_px must be a multiple of {SCALE} and at least {4 * SCALE} (F_s is 1/{SCALE} of the tile), "
+            f"got {tile_size_px}"
+        )
+
+
+def define_autoencoder(in_channels: int, options: AutoencoderOptions, tile_size_px: int) -> Autoencoder:
+    """The autoencoder of a profile; weights initialised N(0, 0.02) as in DCGAN/pix2pix."""
+    return init_weights(Autoencoder(in_channels, options, tile_size_px))
+
+
+def init_weights(module: nn.Module, gain: float = 0.02) -> nn.Module:
+    """Conv weights ~ N(0, gain), BatchNorm weights ~ N(1, gain), biases 0 (DCGAN's init)."""
+    for m in module.modules():
+        if isinstance(m, (nn.Conv2d, nn.ConvTranspose2d)):
+            nn.init.normal_(m.weight, 0.0, gain)
+            if m.bias is not None:
+                nn.init.zeros_(m.bias)
+        elif isinstance(m, nn.BatchNorm2d):
+            nn.init.normal_(m.weight, 1.0, gain)
+            nn.init.zeros_(m.bias)
+    return module

@@ -1,0 +1,138 @@
+"""Named building blocks of the three networks.
+
+The paper builds everything from convolution-BatchNorm-ReLU blocks and
+residual blocks with a dropout layer (its Fig. 2c). Blocks here:
+
+- :class:`ConvBNReLU`: conv -> BatchNorm -> ReLU (or LeakyReLU)
+- :class:`DownBlock`: a stride-2 ConvBNReLU (halves H and W)
+- :class:`UpBlock`: nearest x2 upsampling -> ConvBNReLU -> dropout
+- :class:`ResBlock`: x + (ConvBNReLU -> dropout -> conv -> BN)(x)
+- :class:`ControlledDropout`: the dropout layer of the last two, whose rate
+  and on/off state synthesis can change after training.
+
+Upsampling is nearest-neighbour + 3x3 conv rather than a transposed conv
+because transposed convs leave a checkerboard pattern that is very visible on
+3-px street lines.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+
+class ControlledDropout(nn.Module):
+    """Dropout whose rate can be changed, forced on in eval mode, and seeded.
+
+    In training (``module.training``) it is ordinary inverted dropout with rate
+    ``p`` drawn from torch's global RNG. :func:`streetlib.synthesize.synthesize`
+    switches it to ``forced`` with its own ``generator`` while the rest of the
+    network (BatchNorm) stays in eval mode: the paper keeps dropout active at
+    inference to control variety.
+
+    Parameters
+    ----------
+    p : drop probability in [0, 1); 0 makes the layer the identity
+    """
+
+    def __init__(self, p: float = 0.0):
+        super().__init__()
+        if not 0.0 <= p < 1.0:
+            raise ValueError(f"dropout rate must be in [0, 1), got {p}")
+        self.p = p
+        self.forced = False
+        self.generator: torch.Generator | None = None
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        active = (self.training or self.forced) and self.p > 0
+        if not active:
+            return x
+        if self.generator is None:
+            return F.dropout(x, self.p, training=True)
+        keep = torch.rand(x.shape, generator=self.generator, device=x.device) >= self.p
+        return x * keep.to(x.dtype) / (1.0 - self.p)
+
+    def extra_repr(self) -> str:
+        return f"p={self.p}"
+
+
+class ConvBNReLU(nn.Sequential):
+    """conv (k x k, 'same' padding at stride 1) -> BatchNorm -> ReLU.
+
+    ``negative_slope > 0`` gives LeakyReLU (the discriminator); ``norm``
+    picks ``"batch"`` (the paper's blocks), ``"instance"`` or ``"none"``
+    (e.g. a discriminator's first layer, per DCGAN).
+    """
+
+    def __init__(
+        self,
+        in_channels: int,
+        out_channels: int,
+        kernel_size: int = 3,
+        stride: int = 1,
+        *,
+        norm: str = "batch",
+        negative_slope: float = 0.0,
+        padding_mode: str = "reflect",
+    ):
+        padding = (kernel_size - 1) // 2 if stride == 1 else (kernel_size - stride + 1) // 2
+        layers: list[nn.Module] = [
+            nn.Conv2d(
+                in_channels, out_channels, kernel_size, stride, padding, bias=norm == "none",
+                padding_mode=padding_mode,
+            )
+        ]
+        if norm == "batch":
+            layers.append(nn.BatchNorm2d(out_channels))
+        elif norm == "instance":
+            layers.append(nn.InstanceNorm2d(out_channels, affine=True))
+        elif norm != "none":
+            raise ValueError(f"norm must be batch, instance or none, got {norm!r}")
+        layers.append(nn.LeakyReLU(negative_slope, inplace=True) if negative_slope else nn.ReLU(inplace=True))
+        super().__init__(*layers)
+
+
+class DownBlock(ConvBNReLU):
+    """Halves H and W: 4x4 conv, stride 2 -> BatchNorm -> ReLU. (B, C_in, H, W) -> (B, C_out, H/2, W/2)."""
+
+    def __init__(self, in_channels: int, out_channels: int, **kwargs):
+        super().__init__(in_channels, out_channels, kernel_size=4, stride=2, **kwargs)
+
+
+class UpBlock(nn.Module):
+    """Doubles H and W: nearest x2 -> 3x3 ConvBNReLU -> dropout. (B, C_in, H, W) -> (B, C_out, 2H, 2W)."""
+
+    def __init__(self, in_channels: int, out_channels: int, dropout: float = 0.0):
+        super().__init__()
+        self.conv = ConvBNReLU(in_channels, out_channels, 3)
+        self.dropout = ControlledDropout(dropout)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.dropout(self.conv(F.interpolate(x, scale_factor=2.0, mode="nearest")))
+
+
+class ResBlock(nn.Module):
+    """Residual block with a dropout layer: x + conv-BN(dropout(conv-BN-ReLU(x))). Shape-preserving.
+
+    Dropout sits inside the residual branch (as in pix2pix's ResNet
+    generator), so even a high rate perturbs only the residual, not the
+    identity path: that is what keeps structure at the paper's rate 0.95.
+    """
+
+    def __init__(self, channels: int, dropout: float = 0.0):
+        super().__init__()
+        self.conv1 = ConvBNReLU(channels, channels, 3)
+        self.dropout = ControlledDropout(dropout)
+        self.conv2 = nn.Sequential(
+            nn.Conv2d(channels, channels, 3, padding=1, bias=False, padding_mode="reflect"),
+            nn.BatchNorm2d(channels),
+        )
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return x + self.conv2(self.dropout(self.conv1(x)))
+
+
+def widths(base: int, maximum: int, n: int) -> list[int]:
+    """Channel counts ``base * 2**i`` capped at ``maximum``, for i = 0..n."""
+    return [min(base * 2**i, maximum) for i in range(n + 1)]

@@ -1,0 +1,88 @@
+"""Conditional PatchGAN discriminator D(y, F_s): one score per ``patch_px`` square of the tile.
+
+Paper ("Discriminator", "Implementation Details"): PatchGAN, binary
+classification of each 64 x 64 patch, dropout 0.5, conditioned on F_s.
+
+Ours: the tile is cut into non-overlapping ``patch_px`` squares and each is
+scored on its own, so a score sees exactly one patch (the receptive field is
+the patch, by construction, instead of the roughly-patch-sized field of a
+strided fully-convolutional PatchGAN). Inside a patch, three stride-2 blocks
+bring the street image to 1/8 resolution, where the F_s patch of the same
+ground is concatenated (conditioning at F_s's own resolution: no upsampling of
+F_s, and the cost of the condition is 1/64 of an image-resolution concat);
+``head_blocks`` 3x3 blocks then mix the two and a 1-channel conv averaged over
+the patch gives its score. No sigmoid: the least-squares losses take raw scores.
+LeakyReLU(0.2) and no BatchNorm on the first layer follow DCGAN.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from streetlib.errors import StreetlibError
+from streetlib.nn.autoencoder import SCALE, check_tile_size
+from streetlib.nn.blocks import ConvBNReLU, DownBlock, widths
+from streetlib.nn.options import DiscriminatorOptions
+
+N_DOWN = 3
+LEAK = 0.2
+
+
+class Discriminator(nn.Module):
+    """D(y, F_s): y (B, 1, S, S) in [-1, 1], F_s (B, C_f, S/8, S/8) -> scores (B, 1, S/P, S/P), float."""
+
+    def __init__(self, feature_channels: int, options: DiscriminatorOptions, tile_size_px: int):
+        super().__init__()
+        check_discriminator(options, tile_size_px)
+        self.patch_px = options.patch_px
+        w = widths(options.width, options.max_width, N_DOWN - 1)
+        layers: list[nn.Module] = []
+        in_channels = 1
+        for i in range(N_DOWN):
+            norm = options.norm if i > 0 else "none"
+            layers += [DownBlock(in_channels, w[i], norm=norm, negative_slope=LEAK), nn.Dropout(options.dropout)]
+            in_channels = w[i]
+        self.down = nn.Sequential(*layers)
+        head: list[nn.Module] = []
+        in_channels = w[-1] + feature_channels
+        for _ in range(options.head_blocks):
+            head += [ConvBNReLU(in_channels, w[-1], 3, norm=options.norm, negative_slope=LEAK), nn.Dropout(options.dropout)]
+            in_channels = w[-1]
+        head.append(nn.Conv2d(in_channels, 1, 3, padding=1))
+        self.head = nn.Sequential(*head)
+
+    def forward(self, y: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
+        b, _, s, _ = y.shape
+        n = s // self.patch_px
+        h = self.down(to_patches(y, self.patch_px))
+        h = torch.cat([h, to_patches(features, self.patch_px // SCALE)], dim=1)
+        scores = self.head(h).mean(dim=(2, 3))  # (B * n * n, 1)
+        return scores.reshape(b, n, n, 1).permute(0, 3, 1, 2)
+
+
+def to_patches(x: torch.Tensor, p: int) -> torch.Tensor:
+    """(B, C, H, W) -> (B * H/p * W/p, C, p, p), patches in row-major order per image."""
+    b, c, h, w = x.shape
+    x = x.reshape(b, c, h // p, p, w // p, p).permute(0, 2, 4, 1, 3, 5)
+    return x.reshape(b * (h // p) * (w // p), c, p, p)
+
+
+def check_discriminator(options: DiscriminatorOptions, tile_size_px: int) -> None:
+    """Raise one clear line when ``patch_px`` does not fit the tile."""
+    check_tile_size(tile_size_px)
+    p = options.patch_px
+    if p % SCALE or p < 2 * SCALE or tile_size_px % p:
+        raise StreetlibError(
+            f"discriminator: patch_px must be a multiple of {SCALE}, at least {2 * SCALE}, and divide "
+            f"tile_size_px ({tile_size_px}), got {p}"
+        )
+    if not 0.0 <= options.dropout < 1.0 or options.head_blocks < 0 or min(options.width, options.max_width) < 1:
+        raise StreetlibError(f"discriminator: dropout must be in [0, 1), head_blocks >= 0, widths >= 1, got {options}")
+
+
+def define_discriminator(feature_channels: int, options: DiscriminatorOptions, tile_size_px: int) -> Discriminator:
+    """The discriminator of a profile, weights initialised as DCGAN/pix2pix (N(0, 0.02))."""
+    from streetlib.nn.autoencoder import init_weights
+
+    return init_weights(Discriminator(feature_channels, options, tile_size_px))

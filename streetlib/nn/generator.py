@@ -1,0 +1,144 @@
+"""Generator G: F_s (C_f x S/8 x S/8) -> street raster (1 x S x S) in [-1, 1]. No noise input.
+
+Paper ("Generator"): input layer, downsampling blocks, residual blocks,
+upsampling blocks, output layer; dropout in six residual blocks (high-level
+features: structure) and two upsampling blocks (low-level: texture). There is
+no noise: variety comes from dropout kept active at synthesis.
+
+Block names (used by ``synthesize(where=...)``): residual blocks ``res0``,
+``res1``, ... and upsampling blocks ``up0`` (lowest resolution) ... ``upK``
+(the last, at full tile size). Every one of them carries a
+:class:`~streetlib.nn.blocks.ControlledDropout`; only those listed in
+``GeneratorOptions.dropout_res_blocks`` / ``dropout_up_blocks`` are active
+while training (rate ``train_dropout``), the others have rate 0 until
+synthesis turns them on.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from typing import Iterator, Sequence
+
+import torch
+from torch import nn
+
+from streetlib.errors import StreetlibError
+from streetlib.nn.autoencoder import SCALE, check_tile_size
+from streetlib.nn.blocks import ControlledDropout, ConvBNReLU, DownBlock, ResBlock, UpBlock, widths
+from streetlib.nn.options import GeneratorOptions
+
+#: the upsampling blocks beyond F_s's resolution: 1/8 -> 1
+N_UP_TO_TILE = 3
+
+
+class Generator(nn.Module):
+    """(B, C_f, S/8, S/8) F_s -> (B, 1, S, S) in [-1, 1] (tanh)."""
+
+    def __init__(self, feature_channels: int, options: GeneratorOptions, tile_size_px: int):
+        super().__init__()
+        check_generator(options, tile_size_px)
+        d = options.down_blocks
+        w = widths(options.width, options.max_width, d)
+        up_widths = w[::-1] + [max(options.width // 2**k, options.min_width) for k in range(1, N_UP_TO_TILE + 1)]
+        p = options.train_dropout
+        self.input = ConvBNReLU(feature_channels, w[0], 7)
+        self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1]) for i in range(d)))
+        self.res = nn.Sequential(
+            *(ResBlock(w[-1], p if i in options.dropout_res_blocks else 0.0) for i in range(options.res_blocks))
+        )
+        self.up = nn.Sequential(
+            *(
+                UpBlock(up_widths[i], up_widths[i + 1], p if i in options.dropout_up_blocks else 0.0)
+                for i in range(d + N_UP_TO_TILE)
+            )
+        )
+        self.output = nn.Sequential(
+            nn.Conv2d(up_widths[-1], 1, 7, padding=3, padding_mode="reflect"),
+            nn.Tanh() if options.output == "tanh" else nn.Identity(),
+        )
+        self.structure_blocks = tuple(f"res{i}" for i in sorted(options.dropout_res_blocks))
+        self.texture_blocks = tuple(f"up{i}" for i in sorted(options.dropout_up_blocks))
+
+    def forward(self, f: torch.Tensor) -> torch.Tensor:
+        return self.output(self.up(self.res(self.down(self.input(f)))))
+
+    def dropout_layers(self) -> dict[str, ControlledDropout]:
+        """Block name (``res0``..., ``up0``...) -> its dropout layer."""
+        layers = {f"res{i}": block.dropout for i, block in enumerate(self.res)}
+        layers.update({f"up{i}": block.dropout for i, block in enumerate(self.up)})
+        return layers
+
+    def resolve_blocks(self, where: str | Sequence[str]) -> list[str]:
+        """Block names for ``where``: ``"all"`` (structure + texture), ``"structure"`` (the residual
+        blocks trained with dropout), ``"texture"`` (the upsampling blocks trained with dropout),
+        ``"none"``, or an explicit list of names such as ``["res0", "up1"]``."""
+        groups = {
+            "all": [*self.structure_blocks, *self.texture_blocks],
+            "structure": list(self.structure_blocks),
+            "texture": list(self.texture_blocks),
+            "none": [],
+        }
+        if isinstance(where, str):
+            if where not in groups:
+                raise StreetlibError(f"where must be one of {sorted(groups)} or a list of block names, got {where!r}")
+            return groups[where]
+        names = list(where)
+        unknown = [name for name in names if name not in self.dropout_layers()]
+        if unknown:
+            raise StreetlibError(f"unknown generator blocks {unknown}; blocks are {', '.join(self.dropout_layers())}")
+        return names
+
+    @contextlib.contextmanager
+    def sampling(
+        self, rate: float, where: str | Sequence[str] = "all", generator: torch.Generator | None = None
+    ) -> Iterator["Generator"]:
+        """Inference with dropout kept on: eval mode (BatchNorm uses its running statistics), and
+        dropout of rate ``rate`` in the blocks ``where`` only (rate 0 elsewhere), masks drawn from
+        ``generator``. Restores the previous mode and rates on exit."""
+        if not 0.0 <= rate < 1.0:
+            raise StreetlibError(f"dropout rate must be in [0, 1), got {rate}")
+        chosen = set(self.resolve_blocks(where))
+        layers = self.dropout_layers()
+        saved = {name: (layer.p, layer.forced, layer.generator) for name, layer in layers.items()}
+        was_training = self.training
+        self.eval()
+        try:
+            for name, layer in layers.items():
+                layer.p = rate if name in chosen else 0.0
+                layer.forced = name in chosen
+                layer.generator = generator
+            yield self
+        finally:
+            for name, layer in layers.items():
+                layer.p, layer.forced, layer.generator = saved[name]
+            self.train(was_training)
+
+
+def check_generator(options: GeneratorOptions, tile_size_px: int) -> None:
+    """Raise one clear line when the options cannot make a generator for this tile size."""
+    check_tile_size(tile_size_px)
+    feature_px = tile_size_px // SCALE
+    d = options.down_blocks
+    if d < 0 or options.res_blocks < 0 or options.width < 1 or options.max_width < 1:
+        raise StreetlibError(f"generator: down_blocks, res_blocks must be >= 0 and widths >= 1, got {options}")
+    if feature_px % 2**d or feature_px // 2**d < 2:
+        raise StreetlibError(
+            f"generator: {d} down_blocks need F_s ({feature_px} px for a {tile_size_px} px tile) to be a multiple "
+            f"of {2**d} and leave at least 2 px; use fewer down_blocks or larger tiles"
+        )
+    bad = [i for i in options.dropout_res_blocks if not 0 <= i < options.res_blocks]
+    if bad:
+        raise StreetlibError(f"generator: dropout_res_blocks {bad} out of range 0..{options.res_blocks - 1}")
+    n_up = d + N_UP_TO_TILE
+    bad = [i for i in options.dropout_up_blocks if not 0 <= i < n_up]
+    if bad:
+        raise StreetlibError(f"generator: dropout_up_blocks {bad} out of range 0..{n_up - 1} ({n_up} upsampling blocks)")
+    if not 0.0 <= options.train_dropout < 1.0:
+        raise StreetlibError(f"generator: train_dropout must be in [0, 1), got {options.train_dropout}")
+
+
+def define_generator(feature_channels: int, options: GeneratorOptions, tile_size_px: int) -> Generator:
+    """The generator of a profile, weights initialised as DCGAN/pix2pix (N(0, 0.02))."""
+    from streetlib.nn.autoencoder import init_weights
+
+    return init_weights(Generator(feature_channels, options, tile_size_px))

@@ -1,0 +1,33 @@
+"""Scale-out: the cGAN trains under torchrun with 2 CPU processes (gloo) and the ranks stay in sync."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from streetlib.nn.options import profile_to_dict
+from streetlib.train import load_checkpoint, train_autoencoder
+from synthesis_fixtures import make_dataset, tiny_profile
+
+
+@pytest.mark.slow
+def test_two_process_cgan_stays_in_sync(tmp_path):
+    data = make_dataset(tmp_path / "data", n_train=8, n_test=2)
+    profile = tiny_profile(data, tmp_path / "run", ae_steps=2, cgan_steps=3)
+    train_autoencoder(profile, progress=False)
+    config = tmp_path / "profile.yaml"
+    config.write_text(yaml.safe_dump(profile_to_dict(profile)))
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    command = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2",
+               "-m", "streetlib.cli", "train", "cgan", "--profile", str(config), "--quiet"]
+    proc = subprocess.run(command, env=env, capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    report = json.loads((tmp_path / "run" / "cgan" / "ddp_sync.json").read_text())
+    assert report["world_size"] == 2
+    assert report["in_sync"], report
+    assert report["ranks"][0]["generator"] and report["ranks"][0]["discriminator"]
+    payload = load_checkpoint(tmp_path / "run" / "cgan" / "last.pt", kind="cgan")
+    assert payload["step"] == 3 and payload["world_size"] == 2

@@ -1,0 +1,142 @@
+"""Networks: shapes at the paper's size, validation at construction, PatchGAN locality, dropout control."""
+
+import dataclasses
+
+import pytest
+import torch
+
+from streetlib.errors import StreetlibError
+from streetlib.nn import define_autoencoder, define_discriminator, define_generator, define_networks
+from streetlib.nn.blocks import ControlledDropout
+from streetlib.nn.options import (
+    AutoencoderOptions,
+    DiscriminatorOptions,
+    GeneratorOptions,
+    Profile,
+    load_profile,
+)
+
+TINY_AE = AutoencoderOptions(width=2, max_width=4, res_blocks=1, feature_channels=3)
+TINY_G = GeneratorOptions(width=4, max_width=8, down_blocks=2, res_blocks=6,
+                          dropout_res_blocks=(0, 1, 2, 3, 4, 5), dropout_up_blocks=(0, 1))
+TINY_D = DiscriminatorOptions(width=2, max_width=4, patch_px=64, head_blocks=1)
+
+
+def test_shapes_512_to_64_to_512():
+    torch.manual_seed(0)
+    ae = define_autoencoder(3, TINY_AE, 512).eval()
+    g = define_generator(3, TINY_G, 512).eval()
+    d = define_discriminator(3, TINY_D, 512).eval()
+    x = torch.rand(1, 3, 512, 512)
+    with torch.no_grad():
+        recon, features = ae(x)
+        y = g(features)
+        scores = d(y, features)
+    assert features.shape == (1, 3, 64, 64)
+    assert features.abs().max() <= 1.0
+    assert recon.shape == (1, 3, 512, 512)
+    assert y.shape == (1, 1, 512, 512) and y.abs().max() <= 1.0
+    assert scores.shape == (1, 1, 8, 8)  # one score per 64 x 64 patch
+
+
+@pytest.mark.parametrize(
+    "build, match",
+    [
+        (lambda: define_autoencoder(3, TINY_AE, 100), "multiple of 8"),
+        (lambda: define_generator(3, TINY_G, 100), "multiple of 8"),
+        (lambda: define_discriminator(3, TINY_D, 96), "patch_px"),
+        (lambda: define_discriminator(3, dataclasses.replace(TINY_D, patch_px=12), 96), "patch_px"),
+        (lambda: define_generator(3, dataclasses.replace(TINY_G, down_blocks=4), 128), "down_blocks"),
+        (lambda: define_generator(3, dataclasses.replace(TINY_G, dropout_res_blocks=(6,)), 128), "dropout_res_blocks"),
+        (lambda: define_generator(3, dataclasses.replace(TINY_G, dropout_up_blocks=(5,)), 128), "dropout_up_blocks"),
+    ],
+)
+def test_sizes_are_validated_with_one_clear_line(build, match):
+    with pytest.raises(StreetlibError, match=match) as info:
+        build()
+    assert "\n" not in str(info.value)
+
+
+def test_profiles_load_and_build():
+    for path in ("configs/sample.yaml", "configs/paper.yaml"):
+        profile = load_profile(path)
+        nets = define_networks(profile)
+        assert set(nets) == {"autoencoder", "generator", "discriminator"}
+    paper = load_profile("configs/paper.yaml")
+    assert paper.tile_size_px == 512 and paper.discriminator.patch_px == 64
+    assert paper.train_autoencoder.optim.lr == 2e-4 and paper.train_autoencoder.optim.betas == (0.5, 0.999)
+    assert len(paper.generator.dropout_res_blocks) == 6 and len(paper.generator.dropout_up_blocks) == 2
+    assert paper.discriminator.dropout == 0.5 and paper.train_cgan.l1_weight == 0.0
+
+
+def test_profile_typo_is_one_line(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\ngenerator:\n  widht: 3\n")
+    with pytest.raises(StreetlibError, match="unknown key 'generator.widht'"):
+        load_profile(bad)
+
+
+def test_patchgan_scores_each_patch_on_its_own():
+    torch.manual_seed(0)
+    d = define_discriminator(3, dataclasses.replace(TINY_D, patch_px=16), 32).eval()
+    y, f = torch.rand(1, 1, 32, 32), torch.rand(1, 3, 4, 4)
+    with torch.no_grad():
+        before = d(y, f)
+        y2 = y.clone()
+        y2[..., :16, 16:] = 0  # change the top-right patch only
+        after = d(y2, f)
+        f2 = f.clone()
+        f2[..., 2:, :2] = 0  # change the F_s of the bottom-left patch only
+        cond = d(y, f2)
+    changed = (before != after)[0, 0]
+    assert changed.tolist() == [[False, True], [False, False]]
+    assert (before != cond)[0, 0].tolist() == [[False, False], [True, False]]
+
+
+def test_generator_block_names_and_groups():
+    g = define_generator(3, TINY_G, 128)
+    assert list(g.dropout_layers()) == [f"res{i}" for i in range(6)] + [f"up{i}" for i in range(5)]
+    assert g.resolve_blocks("structure") == [f"res{i}" for i in range(6)]
+    assert g.resolve_blocks("texture") == ["up0", "up1"]
+    assert g.resolve_blocks("all") == g.resolve_blocks("structure") + g.resolve_blocks("texture")
+    with pytest.raises(StreetlibError, match="unknown generator blocks"):
+        g.resolve_blocks(["res9"])
+    # only the configured blocks train with dropout
+    rates = {name: layer.p for name, layer in g.dropout_layers().items()}
+    assert rates == {**{f"res{i}": 0.5 for i in range(6)}, "up0": 0.5, "up1": 0.5, "up2": 0.0, "up3": 0.0, "up4": 0.0}
+
+
+def test_sampling_keeps_batchnorm_in_eval_and_restores_state():
+    g = define_generator(3, TINY_G, 64).train()
+    f = torch.rand(2, 3, 8, 8)
+    with torch.no_grad():
+        g(f)  # move the running statistics away from their initial values
+    buffers = {k: v.clone() for k, v in g.state_dict().items()}
+    with torch.no_grad(), g.sampling(0.9, ["res0", "up3"], torch.Generator().manual_seed(0)):
+        assert not g.training
+        layers = g.dropout_layers()
+        assert layers["res0"].p == 0.9 and layers["up3"].forced and layers["res1"].p == 0.0
+        g(f)
+    assert g.training and g.dropout_layers()["res0"].p == 0.5 and not g.dropout_layers()["up3"].forced
+    for key, value in g.state_dict().items():
+        assert torch.equal(value, buffers[key]), key  # BatchNorm statistics untouched by sampling
+
+
+def test_controlled_dropout():
+    x = torch.ones(1000)
+    layer = ControlledDropout(0.5).eval()
+    assert torch.equal(layer(x), x)  # eval: off
+    layer.forced = True
+    layer.generator = torch.Generator().manual_seed(1)
+    y = layer(x)
+    assert set(y.unique().tolist()) == {0.0, 2.0}  # inverted dropout keeps the expectation
+    layer.generator = torch.Generator().manual_seed(1)
+    assert torch.equal(layer(x), y)  # seeded
+    with pytest.raises(ValueError):
+        ControlledDropout(1.0)
+
+
+def test_default_profile_options_are_the_papers_where_stated():
+    p = Profile(name="x")
+    assert p.tile_size_px == 512 and p.discriminator.patch_px == 64 and p.generator.train_dropout == 0.5
+    assert p.encoding.channels == 3

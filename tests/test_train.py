@@ -1,0 +1,172 @@
+"""Training: the paper's losses, a short run that learns, frozen encoder, exact resume, checkpoint errors."""
+
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import torch
+
+from streetlib.errors import StreetlibError
+from streetlib.train import (
+    load_checkpoint,
+    lsgan_discriminator_loss,
+    lsgan_generator_loss,
+    read_losses,
+    train_autoencoder,
+    train_cgan,
+)
+from synthesis_fixtures import make_dataset, tiny_profile
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    return make_dataset(tmp_path_factory.mktemp("tiny") / "data")
+
+
+def test_least_squares_losses_by_hand():
+    d_real = torch.tensor([[1.0, 0.5], [0.0, 2.0]])
+    d_fake = torch.tensor([[0.0, 1.0], [-1.0, 0.5]])
+    # L_D = 1/2 mean((d_real - 1)^2) + 1/2 mean(d_fake^2)
+    #     = 1/2 * (0 + 0.25 + 1 + 1) / 4 + 1/2 * (0 + 1 + 1 + 0.25) / 4 = 0.28125 + 0.28125
+    assert lsgan_discriminator_loss(d_real, d_fake).item() == pytest.approx(0.5625)
+    # L_G = mean((d_fake - 1)^2) = (1 + 0 + 4 + 0.25) / 4
+    assert lsgan_generator_loss(d_fake).item() == pytest.approx(1.3125)
+    assert lsgan_discriminator_loss(torch.ones(3), torch.zeros(3)).item() == 0.0  # a perfect D
+    assert lsgan_generator_loss(torch.ones(3)).item() == 0.0  # a fooled D
+
+
+@pytest.fixture(scope="module")
+def trained(data, tmp_path_factory):
+    """Autoencoder 40 steps, cGAN 40 steps on the tiny dataset."""
+    run = tmp_path_factory.mktemp("run")
+    profile = tiny_profile(data, run, ae_steps=40, cgan_steps=40)
+    profile = profile.replace(train_cgan=dataclasses.replace(profile.train_cgan, sample_every=40))
+    ae = train_autoencoder(profile, progress=False)
+    gan = train_cgan(profile, progress=False)
+    return profile, ae, gan
+
+
+def test_short_run_learns_and_writes_the_documented_layout(trained):
+    profile, ae, gan = trained
+    run = ae.directory.parent
+    for name in ("autoencoder/best.pt", "autoencoder/last.pt", "autoencoder/losses.csv", "autoencoder/config.yaml",
+                 "cgan/last.pt", "cgan/losses.csv", "cgan/config.yaml", "cgan/samples/step_000040.png"):
+        assert (run / name).is_file(), name
+    losses = read_losses(ae.directory)
+    l2 = losses["l2"].dropna()
+    assert len(l2) == 40 and l2.iloc[-5:].mean() < 0.5 * l2.iloc[:5].mean()
+    assert losses["heldout_l2"].notna().sum() >= 10  # every 3 steps + the end
+    gan_losses = read_losses(gan.losses)
+    assert list(gan_losses["step"]) == list(range(1, 41))
+    first, last = gan_losses.iloc[:5].mean(), gan_losses.iloc[-5:].mean()
+    # D learns to tell real from fake (L_D falls from 0.5 for an untrained D); G follows it
+    assert last["loss_d"] < first["loss_d"]
+    assert last["d_real"] > last["d_fake"]
+    assert last["loss_g"] < first["loss_g"]
+
+
+def test_encoder_is_frozen_during_cgan_training(trained):
+    _, ae, gan = trained
+    before = load_checkpoint(ae.best, kind="autoencoder")["models"]["autoencoder"]
+    after = load_checkpoint(gan.last, kind="cgan")["models"]["encoder"]
+    assert after  # weights and BatchNorm statistics alike
+    for key, value in after.items():
+        assert torch.equal(value, before[f"encoder.{key}"]), key
+
+
+def _states(path):
+    payload = load_checkpoint(path)
+    return payload["models"], payload["optimizers"]
+
+
+def _assert_same(a, b):
+    if isinstance(a, dict):
+        assert a.keys() == b.keys()
+        for key in a:
+            _assert_same(a[key], b[key])
+    elif isinstance(a, torch.Tensor):
+        assert torch.equal(a, b)
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b)
+        for x, y in zip(a, b):
+            _assert_same(x, y)
+    else:
+        assert a == b
+
+
+def test_resume_is_exact(data, tmp_path):
+    straight = tiny_profile(data, tmp_path / "straight", ae_steps=20, cgan_steps=10)
+    train_autoencoder(straight, progress=False)
+    train_cgan(straight, progress=False)
+    split = tiny_profile(data, tmp_path / "split", ae_steps=20, cgan_steps=10)
+    train_autoencoder(split, steps=10, progress=False)
+    train_autoencoder(split, resume=True, progress=False)
+    train_cgan(split, steps=5, progress=False)
+    train_cgan(split, resume=True, progress=False)
+    for phase in ("autoencoder", "cgan"):
+        a, b = _states(tmp_path / "straight" / phase / "last.pt"), _states(tmp_path / "split" / phase / "last.pt")
+        _assert_same(a, b)
+    steps = read_losses(tmp_path / "split" / "cgan")["step"].tolist()
+    assert steps == list(range(1, 11))  # one row per step across the resume
+
+
+def test_bad_checkpoints_fail_with_one_line(trained, tmp_path):
+    profile, ae, gan = trained
+    truncated = tmp_path / "truncated.pt"
+    truncated.write_bytes(gan.last.read_bytes()[:2000])
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint at all")
+    for path in (truncated, junk):
+        with pytest.raises(StreetlibError, match="unreadable") as info:
+            load_checkpoint(path)
+        assert "\n" not in str(info.value)
+    with pytest.raises(StreetlibError, match="not found"):
+        load_checkpoint(tmp_path / "missing.pt")
+    with pytest.raises(StreetlibError, match="autoencoder checkpoint, expected a cgan"):
+        load_checkpoint(ae.last, kind="cgan")
+    # resuming with another architecture
+    other = profile.replace(generator=dataclasses.replace(profile.generator, width=16))
+    with pytest.raises(StreetlibError, match="different architecture .*generator.width") as info:
+        train_cgan(other, resume=True, progress=False)
+    assert "\n" not in str(info.value)
+
+
+def test_a_state_dict_of_another_architecture_fails_clearly(trained):
+    from streetlib.nn import define_generator
+    from streetlib.train import load_weights
+
+    profile, _, gan = trained
+    state = load_checkpoint(gan.last)["models"]["generator"]
+    other = define_generator(4, dataclasses.replace(profile.generator, width=16), profile.tile_size_px)
+    with pytest.raises(StreetlibError, match="do not fit this architecture"):
+        load_weights(other, state, path=gan.last, name="generator")
+
+
+def test_sigterm_checkpoints_and_stops(data, tmp_path):
+    profile = tiny_profile(data, tmp_path / "run", ae_steps=100000)
+    import yaml
+
+    from streetlib.nn.options import profile_to_dict
+
+    config = tmp_path / "profile.yaml"
+    config.write_text(yaml.safe_dump(profile_to_dict(profile)))
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "streetlib.cli", "train", "autoencoder", "--profile", str(config), "--quiet"],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )
+    csv = tmp_path / "run" / "autoencoder" / "losses.csv"
+    deadline = time.time() + 60
+    while time.time() < deadline and (not csv.exists() or len(csv.read_text().splitlines()) < 4):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err.decode()[-500:]
+    payload = load_checkpoint(tmp_path / "run" / "autoencoder" / "last.pt")
+    assert payload["step"] >= 3
+    rows = read_losses(csv)["step"].max()
+    assert payload["step"] == rows  # the checkpoint holds the last logged step
