@@ -18,8 +18,8 @@ The default, ``method="streetlib"``, repairs the ways in which they are known to
 fail on real streets (measured in ``benchmarks/extraction_roundtrip.py``):
 
 * no dilation (``dilation_px=0``): on 3 px streets it fuses streets less than
-  about 25 m apart and costs 0.08 APLS on real tiles; holes and specks are
-  still removed;
+  about 25 m apart and costs about 0.07 APLS on real tiles; holes smaller
+  than ``min_hole_px`` and specks are still removed;
 * a one-pixel background frame before thinning (``pad_px=1``,
   ``pad_mode="zero"``): OpenCV's Zhang-Suen never thins the outermost rows
   and columns, which leaves forks wherever a street leaves the image; the
@@ -29,8 +29,8 @@ fail on real streets (measured in ``benchmarks/extraction_roundtrip.py``):
 * one junction per cluster of adjacent junction pixels, and consolidation of
   junctions joined by an edge shorter than ``junction_merge_m`` (the skeleton
   splits a crossing into two T junctions a pixel or two apart); the paper's
-  rules make a vertex of every junction pixel and inflate intersection counts
-  by about 40 %;
+  rules make a vertex of every junction pixel and, on real tiles, count 30 %
+  more intersections than the true graph has (45 % more than the default);
 * pruning of dead-end spurs shorter than ``min_spur_m`` (thick junctions
   thin into stubs), except at the image border, where streets go on;
 * smoothing (``smooth_iterations``) and Douglas-Peucker simplification
@@ -107,7 +107,7 @@ METHODS: dict[str, dict[str, Any]] = {
     "streetlib": dict(
         threshold=127,
         dilation_px=0,
-        min_hole_px=16,
+        min_hole_px=8,
         min_speck_px=16,
         iterations=1,
         pad_px=1,
@@ -239,7 +239,7 @@ def clean(
         Dilation radius in pixels (a 3 x 3 square applied this many times;
         each adds one pixel on every side of a street). 0 skips it.
     min_hole_px : int
-        Background areas smaller than this (pixels, 8-connected) that do not
+        Background areas smaller than this (pixels, 4-connected) that do not
         touch the image border are filled. 0 skips it.
     min_speck_px : int
         Street areas smaller than this (pixels, 8-connected) that do not touch
@@ -255,16 +255,17 @@ def clean(
     if dilation_px > 0 and image.size:
         image = cv2.dilate(image, np.ones((3, 3), np.uint8), iterations=int(dilation_px))
     if min_hole_px > 0 and image.size:
-        image |= _small_interior_components(1 - image, min_hole_px)
+        image |= _small_interior_components(1 - image, min_hole_px, connectivity=4)
     if min_speck_px > 0 and image.size:
-        image &= 1 - _small_interior_components(image, min_speck_px)
+        image &= 1 - _small_interior_components(image, min_speck_px, connectivity=8)
     return image.astype(bool)
 
 
-def _small_interior_components(image01: np.ndarray, min_px: int) -> np.ndarray:
-    # 0/1 image of the 8-connected components of ``image01`` smaller than
-    # ``min_px`` pixels that do not touch the border
-    n, labels = cv2.connectedComponents(image01, connectivity=8, ltype=cv2.CV_32S)
+def _small_interior_components(image01: np.ndarray, min_px: int, *, connectivity: int) -> np.ndarray:
+    # 0/1 image of the components of ``image01`` smaller than ``min_px``
+    # pixels that do not touch the border. Background is 4-connected: with
+    # 8, holes that touch at a corner count as one and stay open.
+    n, labels = cv2.connectedComponents(image01, connectivity=connectivity, ltype=cv2.CV_32S)
     area = np.bincount(labels.ravel(), minlength=n)
     small = area < min_px
     small[0] = False  # label 0 is the other class
