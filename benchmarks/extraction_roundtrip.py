@@ -242,7 +242,7 @@ def per_area(table: pd.DataFrame) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="three shared cities, two tiles each")
-    parser.add_argument("--repeats", type=int, default=3, help="timed runs per tile and method (best is kept)")
+    parser.add_argument("--repeats", type=int, default=5, help="timed runs per tile and method (best is kept)")
     parser.add_argument("--max-per-city", type=int, default=6, help="512 px tiles per shared city")
     parser.add_argument("--out", help="write per-tile rows to this CSV")
     args = parser.parse_args(argv)

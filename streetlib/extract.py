@@ -41,8 +41,8 @@ Graphs follow DESIGN "Conventions": an undirected :class:`networkx.Graph`, node
 attributes ``x``, ``y`` (CRS units; pixel centres), edge attributes ``length``
 (metres) and ``geometry`` (shapely LineString from node ``u`` to ``v`` for
 ``u < v``), ``G.graph["crs"]``. An isolated ring is one node with a self-loop; a
-second street between the same two nodes (or a second loop) is split at its
-middle by a degree-2 node, because a simple graph can hold only one.
+second street between the same two nodes is split at its middle by a degree-2
+node (a second loop at one node in three), because a simple graph holds one.
 
 Everything is vectorised (numpy, scipy.sparse.csgraph, OpenCV): no Python loop
 runs per pixel; the few loops run per junction or per edge.
@@ -52,6 +52,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 import cv2
@@ -87,8 +89,8 @@ __all__ = [
 #: metres per pixel assumed when no transform is given (DESIGN "Rasters")
 DEFAULT_RESOLUTION_M = 5.0
 
-#: parameters of each method; ``extract_graph(..., **params)`` overrides them
-METHODS: dict[str, dict[str, Any]] = {
+#: parameters of each method (read-only); ``extract_graph(..., **params)`` overrides them
+METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": dict(
         threshold=127,
         dilation_px=1,
@@ -120,6 +122,7 @@ METHODS: dict[str, dict[str, Any]] = {
         simplify_m=2.5,
     ),
 }
+METHODS = MappingProxyType({name: MappingProxyType(params) for name, params in METHODS.items()})
 
 # 8-neighbourhood in the order of Zhang & Suen (1984): p2..p9 = N, NE, E, SE, S, SW, W, NW
 _NEIGHBOURS = np.array([(-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1)])
@@ -1126,10 +1129,11 @@ def _resolve_transform(transform: Affine | None, resolution_m: float | None) -> 
     if resolution_m is not None:
         raise StreetlibError("give either transform or resolution_m, not both")
     if not isinstance(transform, Affine):
-        try:
-            transform = Affine(*list(transform)[:6])
-        except Exception:
-            raise StreetlibError(f"transform must be a rasterio/affine Affine; got {type(transform).__name__}") from None
+        # a bare 6-tuple is ambiguous (GDAL's geotransform orders it differently)
+        raise StreetlibError(
+            f"transform must be an affine.Affine (e.g. rasterio.transform.from_origin(west, north, 5, 5)); "
+            f"got {type(transform).__name__}"
+        )
     if transform.is_degenerate:
         raise StreetlibError("transform is degenerate (zero pixel size); check the raster's georeference")
     return transform

@@ -245,7 +245,8 @@ def test_other_dtypes():
     image = draw([(200, 500), (800, 500)])
     reference = extract(image)
     for variant in (image > 127, image.astype(np.float32), image.astype(np.int16)):
-        assert nx.utils.graphs_equal(extract(variant), reference) or degrees(extract(variant)) == degrees(reference)
+        assert degrees(extract(variant)) == degrees(reference)
+        assert total_length(extract(variant)) == pytest.approx(total_length(reference))
     assert extract(image.astype(float) / 255, threshold=0.5).number_of_edges() == reference.number_of_edges()
 
 
@@ -259,6 +260,8 @@ def test_bad_parameters():
         extract_graph(image, min_spur_m=-1)
     with pytest.raises(StreetlibError):
         extract_graph(image, transform=TRANSFORM, resolution_m=5)
+    with pytest.raises(StreetlibError, match="Affine"):
+        extract_graph(image, transform=(0, 5, 0, 1000, 0, -5))  # a GDAL geotransform
 
 
 # --------------------------------------------------------------------------- CLI and figure
