@@ -33,6 +33,9 @@ fail on real streets (measured in ``benchmarks/extraction_roundtrip.py``):
   more intersections than the true graph has (45 % more than the default);
 * pruning of dead-end spurs shorter than ``min_spur_m`` (thick junctions
   thin into stubs), except at the image border, where streets go on;
+* junctions moved (up to ``junction_shift_m``) to where their streets,
+  extended, meet: the skeleton bends into a junction and leaves it a pixel
+  or three off (+0.02 intersection F1 within 10 m on real tiles);
 * smoothing (``smooth_iterations``) and Douglas-Peucker simplification
   (``simplify_m``) of the pixel paths: the corner-triangle rule leaves
   4-connected staircases on diagonals, up to 41 % longer than the street.
@@ -81,6 +84,7 @@ __all__ = [
     "georeference",
     "merge_redundant_vertices",
     "prune_spurs",
+    "refine_junctions",
     "remove_corner_triangles",
     "skeletonize",
     "snap_to_border",
@@ -102,6 +106,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         snap_border_px=0,
         cluster_junctions=False,
         junction_merge_m=0.0,
+        junction_shift_m=0.0,
         min_spur_m=0.0,
         smooth_iterations=0,
         simplify_m=0.0,
@@ -117,6 +122,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         snap_border_px=3,
         cluster_junctions=True,
         junction_merge_m=15.0,
+        junction_shift_m=15.0,
         min_spur_m=15.0,
         smooth_iterations=1,
         simplify_m=2.5,
@@ -786,6 +792,76 @@ def consolidate_junctions(edges: StreetEdges, *, max_length_px: float) -> Street
     return _merge_degree_two(_drop_isolated(merged))
 
 
+def refine_junctions(
+    edges: StreetEdges, *, max_shift_px: float, near_px: float = 2.0, far_px: float = 8.0
+) -> StreetEdges:
+    """Move every junction to where its streets, extended, meet.
+
+    The skeleton bends into a junction (towards the obtuse side of a Y, off
+    centre where a wide street meets a narrow one), so its junction pixels
+    sit a pixel or three from the crossing of the streets' centre lines. Each
+    street leaving a junction (degree >= 3) is taken as the line through its
+    points ``near_px`` and ``far_px`` along it (at most a third and two thirds
+    of its length); the junction moves to the least-squares meeting point of
+    those lines when that is well defined (the streets are not all parallel)
+    and no farther than ``max_shift_px``.
+
+    Parameters
+    ----------
+    edges : StreetEdges (pixel units)
+    max_shift_px, near_px, far_px : float, in pixels
+
+    Returns
+    -------
+    StreetEdges, a new one (edge ends follow their nodes).
+    """
+    if len(edges.u) == 0 or max_shift_px <= 0:
+        return edges
+    deg = edges.degree
+    coords, ptr = edges.coords, edges.ptr
+    step = np.hypot(*np.diff(coords, axis=0).T)
+    step[ptr[1:-1] - 1] = 0.0
+    cum = _cat(0.0, np.cumsum(step))
+    first, last = cum[ptr[:-1]], cum[ptr[1:] - 1]
+
+    def point_at(k: np.ndarray, position: np.ndarray) -> np.ndarray:
+        i = np.clip(np.searchsorted(cum, position, side="right") - 1, ptr[k], ptr[k + 1] - 2)
+        f = np.clip((position - cum[i]) / np.maximum(cum[i + 1] - cum[i], 1e-9), 0, 1)[:, None]
+        return coords[i] * (1 - f) + coords[i + 1] * f
+
+    nodes, near, far = [], [], []
+    for node, from_start in ((edges.u, True), (edges.v, False)):
+        k = np.flatnonzero((deg[node] >= 3) & (edges.u != edges.v) & (np.diff(ptr) >= 2))
+        length = last[k] - first[k]
+        s1, s2 = np.minimum(near_px, length / 3), np.minimum(far_px, length * 2 / 3)
+        nodes.append(node[k])
+        near.append(point_at(k, first[k] + s1 if from_start else last[k] - s1))
+        far.append(point_at(k, first[k] + s2 if from_start else last[k] - s2))
+    node, a = np.concatenate(nodes), np.concatenate(near)
+    d = np.concatenate(far) - a
+    norm = np.hypot(d[:, 0], d[:, 1])
+    keep = norm > 0.5
+    node, a, d = node[keep], a[keep], d[keep] / norm[keep, None]
+    # sum over a junction's streets of the projector onto each street's normal
+    normal = np.eye(2)[None] - d[:, :, None] * d[:, None, :]
+    A = np.zeros((len(deg), 2, 2))
+    B = np.zeros((len(deg), 2))
+    np.add.at(A, node, normal)
+    np.add.at(B, node, np.einsum("kij,kj->ki", normal, a))
+    junctions = np.flatnonzero(deg >= 3)
+    junctions = junctions[np.linalg.eigvalsh(A[junctions])[:, 0] > 0.3]  # streets not all parallel
+    if junctions.size == 0:
+        return edges
+    meet = np.linalg.solve(A[junctions], B[junctions][..., None])[..., 0]
+    close = np.hypot(*(meet - edges.node_rc[junctions]).T) <= max_shift_px
+    node_rc = edges.node_rc.copy()
+    node_rc[junctions[close]] = meet[close]
+    coords = coords.copy()
+    coords[ptr[:-1]] = node_rc[edges.u]
+    coords[ptr[1:] - 1] = node_rc[edges.v]
+    return dataclasses.replace(edges, node_rc=node_rc, coords=coords)
+
+
 def _drop_isolated(edges: StreetEdges) -> StreetEdges:
     used = edges.degree > 0
     if used.all():
@@ -1067,6 +1143,8 @@ def extract_steps(
         merged = prune_spurs(merged, min_length_px=p["min_spur_m"] / pixel_m)
     if p["junction_merge_m"] > 0:
         merged = consolidate_junctions(merged, max_length_px=p["junction_merge_m"] / pixel_m)
+    if p["junction_shift_m"] > 0:
+        merged = refine_junctions(merged, max_shift_px=p["junction_shift_m"] / pixel_m)
     graph = georeference(merged, transform, crs, smooth_iterations=p["smooth_iterations"], simplify_m=p["simplify_m"])
     return ExtractionSteps(
         binary=binary, cleaned=cleaned, skeleton=skeleton, pixel_graph=pg, triangles_removed=tri,
@@ -1103,7 +1181,8 @@ def extract_graph(
         Override the method's parameters (:data:`METHODS`):
         ``threshold`` (0..255), ``dilation_px``, ``min_hole_px``,
         ``min_speck_px``, ``iterations`` (dilation + thinning rounds),
-        ``pad_px``, ``cluster_junctions``, ``junction_merge_m``,
+        ``pad_px``, ``pad_mode``, ``snap_border_px``, ``cluster_junctions``,
+        ``junction_merge_m``, ``junction_shift_m``,
         ``min_spur_m``, ``smooth_iterations``, ``simplify_m`` (metres), and ``resolution_m`` (only
         without ``transform``).
 
