@@ -29,8 +29,8 @@ fail on real streets (measured in ``benchmarks/extraction_roundtrip.py``):
 * one junction per cluster of adjacent junction pixels, and consolidation of
   junctions joined by an edge shorter than ``junction_merge_m`` (the skeleton
   splits a crossing into two T junctions a pixel or two apart); the paper's
-  rules make a vertex of every junction pixel and, on real tiles, count 30 %
-  more intersections than the true graph has (45 % more than the default);
+  rules make a vertex of every junction pixel and, on real tiles, count 22 %
+  more intersections than the true graph has (40 % more than the default);
 * pruning of dead-end spurs shorter than ``min_spur_m`` (thick junctions
   thin into stubs), except at the image border, where streets go on;
 * junctions moved (up to ``junction_shift_m``) to where their streets,

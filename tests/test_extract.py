@@ -134,6 +134,17 @@ def test_paper_splits_a_many_way_junction():
     assert sum(d >= 3 for _, d in extract(image).degree()) < sum(d >= 3 for _, d in paper.degree())
 
 
+def test_junctions_move_to_where_the_streets_meet():
+    image = draw([(100, 500), (900, 500)], [(500, 500), (200, 900)])  # an oblique T at (500, 500)
+
+    def offset(G):
+        (j,) = [n for n, d in G.degree() if d == 3]
+        return math.hypot(G.nodes[j]["x"] - 500, G.nodes[j]["y"] - 500)
+
+    # the skeleton bends into the acute side; the streets' extensions meet on the crossing
+    assert offset(extract(image)) < 6 < offset(extract(image, junction_shift_m=0))
+
+
 # --------------------------------------------------------------------------- conventions
 
 
