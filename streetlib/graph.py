@@ -165,7 +165,7 @@ def to_geodataframes(G: nx.Graph) -> tuple[gpd.GeoDataFrame, gpd.GeoDataFrame]:
     crs = G.graph.get("crs")
     ids = list(G.nodes)
     node_rows = [dict(data) for _, data in G.nodes(data=True)]
-    nodes = pd.DataFrame(node_rows, index=pd.Index(ids, name="node"))
+    nodes = pd.DataFrame(node_rows or {"x": [], "y": []}, index=pd.Index(ids, name="node"))
     for column in ("x", "y"):
         if column not in nodes:
             raise StreetlibError(f"graph nodes lack the {column!r} attribute; it does not follow the street graph convention")
@@ -421,6 +421,8 @@ def _maybe_int(value: str) -> Any:
 
 
 def _from_frames(nodes: gpd.GeoDataFrame | None, edges: gpd.GeoDataFrame, path: Path) -> nx.Graph:
+    if edges.empty and (nodes is None or nodes.empty):  # GeoJSON keeps no columns for an empty layer
+        return nx.Graph(crs=edges.crs.to_string() if edges.crs is not None else None)
     if not {"u", "v"} <= set(edges.columns):
         raise StreetlibError(f"{path} is not a street graph: its edge layer lacks the 'u' and 'v' columns")
     crs = edges.crs.to_string() if edges.crs is not None else None

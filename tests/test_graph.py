@@ -162,3 +162,12 @@ def test_to_osmnx_without_crs():
     D = to_osmnx(G)
     assert D.graph["crs"]
     assert ox.projection.is_projected(D.graph["crs"])
+
+
+@pytest.mark.parametrize("suffix", [".gpkg", ".shp", ".geojson", ".graphml"])
+def test_an_empty_layout_saves_and_loads_as_an_empty_graph(tmp_path, suffix):
+    # a designed raster with no street is a valid (empty) result, not an error
+    G = nx.Graph(crs="EPSG:32635")
+    save_graph(G, tmp_path / f"empty{suffix}")
+    loaded = load_graph(tmp_path / f"empty{suffix}")
+    assert loaded.number_of_nodes() == 0 and loaded.graph["crs"] == "EPSG:32635"
