@@ -14,15 +14,14 @@ Two passes:
    ``dead_end_join_m``, the dead end is extended to that point (the street
    hit is split there), unless the extension would cross water.
 2. **Components.** While the largest connected component holds less than
-   ``target_share`` of the street length, the next largest other component is
-   joined to it by the shortest straight link from one of its vertices to the
-   main component's streets, at most ``max_link_m`` long, preferring links
-   that cross no water and no other street; only where no dry link exists is
-   the shortest link over water used (a bridge), if ``allow_water_bridges``.
-   This runs as Borůvka rounds (every small component proposes its best link
-   to any other component, proposals are applied shortest first), so a layout
-   in hundreds of pieces is joined in a few rounds rather than one piece at a
-   time.
+   ``target_share`` of the street length (links included), pieces are joined
+   in Borůvka rounds: every component but the largest proposes its best
+   straight link from one of its vertices to another component's street, at
+   most ``max_link_m`` long, preferring links that cross no water and no other
+   street; only where no dry link exists is the shortest link over water used
+   (a bridge), if ``allow_water_bridges``. Proposals are applied shortest
+   first, so a layout in hundreds of pieces is joined in a few rounds rather
+   than one piece at a time.
 """
 
 from __future__ import annotations
