@@ -28,8 +28,10 @@ discriminator:
   width: 64
   max_width: 512
   patch_px: 64           # paper
-  dropout: 0.5           # paper
+  dropout: 0.5           # paper (rate; placement, after each head block, is ours)
   head_blocks: 2
+  norm: batch            # paper: conv-BatchNorm blocks (configs/sample.yaml found "none" learns faster at small widths)
+  input_noise: 0.0       # paper: none
 train_autoencoder:
   steps: 3000
   batch_size: 16
@@ -40,7 +42,9 @@ train_autoencoder:
 train_cgan:
   steps: 20000
   batch_size: 8
-  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 300, lr_gamma: 0.1}   # paper (x0.1 every 300 steps)
+  # paper lr and betas; the x0.1 decay is stated per 300 steps for the autoencoder and per 300 *epochs*
+  # for the cGAN (its commented-out training text): 300 epochs of ~1800 tiles at batch 8 ~ 67 000 steps
+  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 67000, lr_gamma: 0.1}
   sample_every: 500
   checkpoint_every: 1000
   l1_weight: 0.0         # paper

@@ -24,12 +24,16 @@ generator:
   dropout_res_blocks: [0, 1, 2, 3, 4, 5]   # paper: six residual blocks
   dropout_up_blocks: [0, 1]                # paper: two upsampling blocks
   train_dropout: 0.5                       # paper
+  norm: instance         # paper: BatchNorm; ours here: with BatchNorm the eval-mode output (running statistics)
+                         # drifted from the trained one and collapsed to black or stripes on this small set
 discriminator:
   width: 8
   max_width: 32
   patch_px: 64           # paper: 64 x 64 patches
-  dropout: 0.5           # paper
   head_blocks: 1
+  norm: none             # ours: no BatchNorm in D (with it D won within ~100 steps)
+  dropout: 0.0           # paper: 0.5; ours 0 here: with it G stayed in an all-black optimum on this small set
+  input_noise: 0.0
 train_autoencoder:
   steps: 300
   batch_size: 8
@@ -38,11 +42,11 @@ train_autoencoder:
   checkpoint_every: 100
   eval_every: 25
 train_cgan:
-  steps: 600
-  batch_size: 8
-  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 300, lr_gamma: 0.1}   # paper
-  sample_every: 100
-  checkpoint_every: 100
+  steps: 1500
+  batch_size: 4
+  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 100000, lr_gamma: 0.1}   # paper lr and betas; no decay in this short run
+  sample_every: 250
+  checkpoint_every: 250
   l1_weight: 0.0         # paper: least-squares losses only
 loader:
   workers: 0

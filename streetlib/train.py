@@ -923,8 +923,9 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
             for batch in loader:
                 cond = batch["condition"].to(device, non_blocking=True).contiguous(memory_format=fmt)
                 real = batch["target"].to(device, non_blocking=True).contiguous(memory_format=fmt)
-                result = cgan_step(encoder, g, d, opt_g, opt_d, cond, real, autocast=autocast, l1_weight=phase.l1_weight,
-                                input_noise=profile.discriminator.input_noise)
+                result = cgan_step(encoder, g, d, opt_g, opt_d, cond, real, autocast=autocast,
+                                   l1_weight=phase.l1_weight,
+                                   input_noise=profile.discriminator.input_noise)
                 lr = opt_g.param_groups[0]["lr"]
                 sched_g.step()
                 sched_d.step()

@@ -140,3 +140,12 @@ def test_default_profile_options_are_the_papers_where_stated():
     p = Profile(name="x")
     assert p.tile_size_px == 512 and p.discriminator.patch_px == 64 and p.generator.train_dropout == 0.5
     assert p.encoding.channels == 3
+
+
+def test_discriminator_options_norm_and_position_scores():
+    opts = dataclasses.replace(TINY_D, patch_px=16, norm="none", scores="position")
+    d = define_discriminator(3, opts, 32).eval()
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in d.modules())
+    with torch.no_grad():
+        scores = d(torch.rand(2, 1, 32, 32), torch.rand(2, 3, 4, 4))
+    assert scores.shape == (2, 1, 4, 4)  # one score per 1/8-resolution position, patches stitched back

@@ -63,10 +63,37 @@ def test_short_run_learns_and_writes_the_documented_layout(trained):
     gan_losses = read_losses(gan.losses)
     assert list(gan_losses["step"]) == list(range(1, 41))
     first, last = gan_losses.iloc[:5].mean(), gan_losses.iloc[-5:].mean()
-    # D learns to tell real from fake (L_D falls from 0.5 for an untrained D); G follows it
+    # D learns to tell real from fake (L_D falls from about 0.5 for an untrained D)
     assert last["loss_d"] < first["loss_d"]
     assert last["d_real"] > last["d_fake"]
-    assert last["loss_g"] < first["loss_g"]
+
+
+def test_trained_generator_fools_the_final_discriminator_better_than_its_start(trained):
+    """L_G logged during training is against a moving D; against the final D, the trained G must do
+    better than the G it started from."""
+    from streetlib.nn import define_discriminator, define_generator
+    from streetlib.train import heldout_batch, load_encoder, seed_everything
+
+    profile, _, gan = trained
+    models = load_checkpoint(gan.last)["models"]
+    size, channels = profile.tile_size_px, profile.autoencoder.feature_channels
+    seed_everything(profile.seed)  # training builds G first after seeding: the same initial weights
+    start = define_generator(channels, profile.generator, size)
+    final = define_generator(channels, profile.generator, size)
+    final.load_state_dict(models["generator"])
+    d = define_discriminator(channels, profile.discriminator, size)
+    d.load_state_dict(models["discriminator"])
+    encoder, _ = load_encoder(gan.last)
+    batch = heldout_batch(profile, profile.data, "train")
+    losses = []
+    with torch.no_grad():
+        features = encoder(batch["condition"])
+        for g in (start, final):
+            torch.manual_seed(0)  # same dropout masks for both
+            fake = g.train()(features)
+            scores = d.train()(torch.cat([batch["target"], fake]), torch.cat([features, features]))
+            losses.append(lsgan_generator_loss(scores.chunk(2)[1]).item())
+    assert losses[1] < losses[0]
 
 
 def test_encoder_is_frozen_during_cgan_training(trained):

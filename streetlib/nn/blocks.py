@@ -83,12 +83,7 @@ class ConvBNReLU(nn.Sequential):
                 padding_mode=padding_mode,
             )
         ]
-        if norm == "batch":
-            layers.append(nn.BatchNorm2d(out_channels))
-        elif norm == "instance":
-            layers.append(nn.InstanceNorm2d(out_channels, affine=True))
-        elif norm != "none":
-            raise ValueError(f"norm must be batch, instance or none, got {norm!r}")
+        layers += norm_layer(norm, out_channels)
         layers.append(nn.LeakyReLU(negative_slope, inplace=True) if negative_slope else nn.ReLU(inplace=True))
         super().__init__(*layers)
 
@@ -103,9 +98,9 @@ class DownBlock(ConvBNReLU):
 class UpBlock(nn.Module):
     """Doubles H and W: nearest x2 -> 3x3 ConvBNReLU -> dropout. (B, C_in, H, W) -> (B, C_out, 2H, 2W)."""
 
-    def __init__(self, in_channels: int, out_channels: int, dropout: float = 0.0):
+    def __init__(self, in_channels: int, out_channels: int, dropout: float = 0.0, *, norm: str = "batch"):
         super().__init__()
-        self.conv = ConvBNReLU(in_channels, out_channels, 3)
+        self.conv = ConvBNReLU(in_channels, out_channels, 3, norm=norm)
         self.dropout = ControlledDropout(dropout)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -120,17 +115,28 @@ class ResBlock(nn.Module):
     identity path: that is what keeps structure at the paper's rate 0.95.
     """
 
-    def __init__(self, channels: int, dropout: float = 0.0):
+    def __init__(self, channels: int, dropout: float = 0.0, *, norm: str = "batch"):
         super().__init__()
-        self.conv1 = ConvBNReLU(channels, channels, 3)
+        self.conv1 = ConvBNReLU(channels, channels, 3, norm=norm)
         self.dropout = ControlledDropout(dropout)
         self.conv2 = nn.Sequential(
-            nn.Conv2d(channels, channels, 3, padding=1, bias=False, padding_mode="reflect"),
-            nn.BatchNorm2d(channels),
+            nn.Conv2d(channels, channels, 3, padding=1, bias=norm == "none", padding_mode="reflect"),
+            *norm_layer(norm, channels),
         )
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return x + self.conv2(self.dropout(self.conv1(x)))
+
+
+def norm_layer(norm: str, channels: int) -> list[nn.Module]:
+    """``[BatchNorm2d]``, ``[InstanceNorm2d]`` (affine, no running statistics) or ``[]``."""
+    if norm == "batch":
+        return [nn.BatchNorm2d(channels)]
+    if norm == "instance":
+        return [nn.InstanceNorm2d(channels, affine=True)]
+    if norm == "none":
+        return []
+    raise ValueError(f"norm must be batch, instance or none, got {norm!r}")
 
 
 def widths(base: int, maximum: int, n: int) -> list[int]:

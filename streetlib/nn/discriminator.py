@@ -10,9 +10,16 @@ strided fully-convolutional PatchGAN). Inside a patch, three stride-2 blocks
 bring the street image to 1/8 resolution, where the F_s patch of the same
 ground is concatenated (conditioning at F_s's own resolution: no upsampling of
 F_s, and the cost of the condition is 1/64 of an image-resolution concat);
-``head_blocks`` 3x3 blocks then mix the two and a 1-channel conv averaged over
-the patch gives its score. No sigmoid: the least-squares losses take raw scores.
-LeakyReLU(0.2) and no BatchNorm on the first layer follow DCGAN.
+``head_blocks`` 3x3 blocks then mix the two, each followed by the paper's
+dropout, and a 1-channel conv averaged over the patch gives its score
+(``scores="position"`` keeps the (P/8)^2 scores of each patch instead). No
+sigmoid: the least-squares losses take raw scores. LeakyReLU(0.2) and no
+normalisation on the first layer follow DCGAN.
+
+Why dropout only in the head: with dropout 0.5 after every block as well as
+the generator's own dropout, the generator got no usable gradient at our
+widths (it stayed at flat blobs on the sample data and could not learn even a
+regular grid on a toy set); the paper gives the rate, not the placement.
 """
 
 from __future__ import annotations
@@ -30,18 +37,20 @@ LEAK = 0.2
 
 
 class Discriminator(nn.Module):
-    """D(y, F_s): y (B, 1, S, S) in [-1, 1], F_s (B, C_f, S/8, S/8) -> scores (B, 1, S/P, S/P), float."""
+    """D(y, F_s): y (B, 1, S, S) in [-1, 1], F_s (B, C_f, S/8, S/8) -> scores (B, 1, S/P, S/P), float
+    (``scores="position"``: (B, 1, S/8, S/8)). ``norm`` picks BatchNorm, InstanceNorm or none."""
 
     def __init__(self, feature_channels: int, options: DiscriminatorOptions, tile_size_px: int):
         super().__init__()
         check_discriminator(options, tile_size_px)
         self.patch_px = options.patch_px
+        self.scores = options.scores
         w = widths(options.width, options.max_width, N_DOWN - 1)
         layers: list[nn.Module] = []
         in_channels = 1
         for i in range(N_DOWN):
             norm = options.norm if i > 0 else "none"
-            layers += [DownBlock(in_channels, w[i], norm=norm, negative_slope=LEAK), nn.Dropout(options.dropout)]
+            layers.append(DownBlock(in_channels, w[i], norm=norm, negative_slope=LEAK))
             in_channels = w[i]
         self.down = nn.Sequential(*layers)
         head: list[nn.Module] = []
@@ -57,8 +66,10 @@ class Discriminator(nn.Module):
         n = s // self.patch_px
         h = self.down(to_patches(y, self.patch_px))
         h = torch.cat([h, to_patches(features, self.patch_px // SCALE)], dim=1)
-        scores = self.head(h).mean(dim=(2, 3))  # (B * n * n, 1)
-        return scores.reshape(b, n, n, 1).permute(0, 3, 1, 2)
+        h = self.head(h)  # (B * n * n, 1, P/8, P/8)
+        if self.scores == "patch":
+            return h.mean(dim=(2, 3)).reshape(b, n, n, 1).permute(0, 3, 1, 2)
+        return from_patches(h, b, n)
 
 
 def to_patches(x: torch.Tensor, p: int) -> torch.Tensor:
@@ -66,6 +77,12 @@ def to_patches(x: torch.Tensor, p: int) -> torch.Tensor:
     b, c, h, w = x.shape
     x = x.reshape(b, c, h // p, p, w // p, p).permute(0, 2, 4, 1, 3, 5)
     return x.reshape(b * (h // p) * (w // p), c, p, p)
+
+
+def from_patches(x: torch.Tensor, b: int, n: int) -> torch.Tensor:
+    """Inverse of :func:`to_patches`: (B * n * n, C, p, p) -> (B, C, n * p, n * p)."""
+    _, c, p, _ = x.shape
+    return x.reshape(b, n, n, c, p, p).permute(0, 3, 1, 4, 2, 5).reshape(b, c, n * p, n * p)
 
 
 def check_discriminator(options: DiscriminatorOptions, tile_size_px: int) -> None:

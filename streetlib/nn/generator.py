@@ -41,20 +41,21 @@ class Generator(nn.Module):
         w = widths(options.width, options.max_width, d)
         up_widths = w[::-1] + [max(options.width // 2**k, options.min_width) for k in range(1, N_UP_TO_TILE + 1)]
         p = options.train_dropout
-        self.input = ConvBNReLU(feature_channels, w[0], 7)
-        self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1]) for i in range(d)))
+        norm = options.norm
+        self.input = ConvBNReLU(feature_channels, w[0], 7, norm=norm)
+        self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1], norm=norm) for i in range(d)))
         self.res = nn.Sequential(
-            *(ResBlock(w[-1], p if i in options.dropout_res_blocks else 0.0) for i in range(options.res_blocks))
+            *(ResBlock(w[-1], p if i in options.dropout_res_blocks else 0.0, norm=norm) for i in range(options.res_blocks))
         )
         self.up = nn.Sequential(
             *(
-                UpBlock(up_widths[i], up_widths[i + 1], p if i in options.dropout_up_blocks else 0.0)
+                UpBlock(up_widths[i], up_widths[i + 1], p if i in options.dropout_up_blocks else 0.0, norm=norm)
                 for i in range(d + N_UP_TO_TILE)
             )
         )
         self.output = nn.Sequential(
             nn.Conv2d(up_widths[-1], 1, 7, padding=3, padding_mode="reflect"),
-            nn.Tanh() if options.output == "tanh" else nn.Identity(),
+            nn.Tanh(),
         )
         self.structure_blocks = tuple(f"res{i}" for i in sorted(options.dropout_res_blocks))
         self.texture_blocks = tuple(f"up{i}" for i in sorted(options.dropout_up_blocks))

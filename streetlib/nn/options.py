@@ -98,7 +98,7 @@ class GeneratorOptions:
     dropout_res_blocks: tuple[int, ...] = (3, 4, 5, 6, 7, 8)
     dropout_up_blocks: tuple[int, ...] = (0, 1)
     train_dropout: float = 0.5  # paper (commented-out training text): 0.5
-    output: Literal["tanh", "linear"] = "tanh"  # output activation; linear outputs are clipped to [-1, 1] at synthesis
+    norm: Literal["batch", "instance", "none"] = "batch"  # paper: conv-BatchNorm-ReLU blocks
     min_width: int = 8  # narrowest upsampling block (the full-resolution blocks halve the width down to this)
 
 
@@ -106,9 +106,9 @@ class GeneratorOptions:
 class DiscriminatorOptions:
     """Conditional PatchGAN D: one real/fake score per ``patch_px`` square of the tile.
 
-    Each patch goes through three stride-2 blocks (dropout
-    ``dropout`` after each, paper: 0.5); the matching F_s patch is
-    concatenated where the patch reaches 1/8 resolution.
+    Each patch goes through three stride-2 blocks; the matching F_s patch is
+    concatenated where the patch reaches 1/8 resolution; ``head_blocks`` 3x3
+    blocks follow, each with dropout ``dropout`` (paper: 0.5).
     """
 
     width: int = 64
@@ -117,6 +117,7 @@ class DiscriminatorOptions:
     dropout: float = 0.5  # paper: 0.5
     head_blocks: int = 2  # 3x3 conv blocks after F_s is joined
     norm: Literal["batch", "instance", "none"] = "batch"  # normalisation in D's blocks (paper: BatchNorm blocks)
+    scores: Literal["patch", "position"] = "patch"  # one score per patch, or per 1/8-resolution position in it
     input_noise: float = 0.0  # std of Gaussian noise on D's inputs while training (instance noise); 0 = paper
 
 
