@@ -31,6 +31,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from streetlib.plot import plot_reconstructions  # noqa: F401  (re-exported for the notebooks; the figure lives in plot)
+
 __all__ = [
     "KERNEL",
     "build_report",
@@ -140,31 +142,6 @@ def plot_losses(table, columns: Sequence[str], *, title: str = "", logy: bool = 
     ax.set_ylabel("loss")
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize="small", frameon=False)
-    fig.tight_layout()
-    return fig
-
-
-def plot_reconstructions(inputs: Sequence[Mapping[str, Any]], outputs: Sequence[Mapping[str, Any]], ids: Sequence[str]):
-    """Autoencoder inputs next to reconstructions: a row per tile, a pair of columns per band.
-
-    ``inputs`` / ``outputs``: per tile {band name: (S, S) array} as
-    :func:`streetlib.train.condition_views` gives them.
-    """
-    import matplotlib.pyplot as plt
-
-    names = list(inputs[0])
-    fig, axes = plt.subplots(len(inputs), 2 * len(names), figsize=(1.9 * 2 * len(names), 2.0 * len(inputs)), squeeze=False)
-    for row, (vin, vout, tile_id) in enumerate(zip(inputs, outputs, ids)):
-        for j, name in enumerate(names):
-            lo, hi = (-1.0, 1.0) if name == "elevation" else (0.0, 1.0)
-            for k, (view, label) in enumerate(((vin, "input"), (vout, "reconstruction"))):
-                ax = axes[row, 2 * j + k]
-                ax.imshow(view[name], vmin=lo, vmax=hi, cmap="viridis", interpolation="nearest")
-                ax.set_xticks([])
-                ax.set_yticks([])
-                if row == 0:
-                    ax.set_title(f"{name}\n{label}", fontsize=8)
-        axes[row, 0].set_ylabel(tile_id, fontsize=7)
     fig.tight_layout()
     return fig
 

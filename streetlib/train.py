@@ -745,29 +745,15 @@ def _autoencoder_grid(model: Autoencoder, shown: Mapping[str, Any], profile: Pro
     with torch.no_grad():
         recon, _ = model(shown["condition"].to(device).contiguous(memory_format=fmt))
     model.train(was_training)
-    views_in = condition_views(shown["condition"], profile)
-    views_out = condition_views(recon.float().cpu(), profile)
-    names = list(views_in[0])
-    fig, axes = plt.subplots(len(views_in), 2 * len(names), figsize=(2.0 * 2 * len(names), 2.1 * len(views_in)), squeeze=False)
-    for row, (vin, vout, tile_id) in enumerate(zip(views_in, views_out, shown["ids"])):
-        for j, name in enumerate(names):
-            lo, hi = _range(name)
-            for k, (view, label) in enumerate(((vin, "input"), (vout, "recon."))):
-                ax = axes[row, 2 * j + k]
-                ax.imshow(view[name], vmin=lo, vmax=hi, cmap="viridis", interpolation="nearest")
-                ax.set_xticks([])
-                ax.set_yticks([])
-                if row == 0:
-                    ax.set_title(f"{name} {label}", fontsize=8)
-        axes[row, 0].set_ylabel(tile_id, fontsize=6)
+    from streetlib.plot import plot_reconstructions
+
+    fig = plot_reconstructions(
+        condition_views(shown["condition"], profile), condition_views(recon.float().cpu(), profile), shown["ids"]
+    )
     fig.suptitle(f"autoencoder, step {path.stem.split('_')[-1].lstrip('0') or 0}: held-out tiles", fontsize=9)
     fig.tight_layout()
     save_figure(fig, path, dpi=80)
     plt.close(fig)
-
-
-def _range(name: str) -> tuple[float, float]:
-    return (-1.0, 1.0) if name == "elevation" else (0.0, 1.0)
 
 
 def condition_views(conditions: torch.Tensor, profile: Profile) -> list[dict[str, np.ndarray]]:
