@@ -62,7 +62,7 @@ def main() -> None:
     parser.add_argument("--bbox", default="26.930,60.520,26.970,60.540", help="west,south,east,north")
     parser.add_argument("--area", default="kouvola")
     parser.add_argument("-n", type=int, default=2)
-    parser.add_argument("--dropout", type=float, default=0.95)
+    parser.add_argument("--dropout", type=float, default=None, help="default: the rate G was trained with")
     args = parser.parse_args()
     warnings.simplefilter("ignore", MetricWarning)
     warnings.simplefilter("ignore", UserWarning)
@@ -71,6 +71,7 @@ def main() -> None:
     conditions = region_conditions(load_recipe(args.recipe), [float(v) for v in args.bbox.split(",")], area=args.area)
     t_conditions = time.perf_counter() - start
     synth = load_synthesizer(args.checkpoint)
+    args.dropout = synth.dropout_rate(args.dropout)
     window = synth.profile.tile_size_px
     step = SCALE * 2**synth.profile.generator.down_blocks
     overlap = max(step, (window // 4) // step * step)

@@ -77,7 +77,7 @@ def main(argv=None) -> int:
     parser.add_argument("--data", help="dataset (default: the checkpoint profile's data)")
     parser.add_argument("--split", default="test")
     parser.add_argument("--samples", type=int, default=2, help="synthesized layouts per held-out tile")
-    parser.add_argument("--dropout", type=float, default=0.95)
+    parser.add_argument("--dropout", type=float, default=None, help="default: the rate G was trained with")
     parser.add_argument("--where", default="all")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--diversity-rates", type=float, nargs="*", default=[0.0, 0.5, 0.8, 0.9, 0.95, 0.99])
@@ -96,6 +96,7 @@ def main(argv=None) -> int:
     torch.set_num_threads(args.threads)
     started = time.perf_counter()
     synth = load_synthesizer(args.checkpoint)
+    args.dropout = synth.dropout_rate(args.dropout)
     data = args.data or synth.profile.data
     manifest = load_manifest(data)
     held_out = [read_tile(data, t, manifest) for t in tile_ids(manifest, args.split)]

@@ -23,7 +23,8 @@ generator:
   res_blocks: 6
   dropout_res_blocks: [0, 1, 2, 3, 4, 5]   # paper: six residual blocks
   dropout_up_blocks: [0, 1]                # paper: two upsampling blocks
-  train_dropout: 0.5                       # paper
+  train_dropout: 0.2     # paper: 0.5; ours: at these widths 0.5 in eight blocks left G too noisy to draw
+                         # lines (blobs); 0 collapsed to one periodic texture; 0.2 drew connected streets
   norm: instance         # paper: BatchNorm; ours here: with BatchNorm the eval-mode output (running statistics)
                          # drifted from the trained one and collapsed to black or stripes on this small set
 discriminator:
@@ -31,7 +32,8 @@ discriminator:
   max_width: 32
   patch_px: 64           # paper: 64 x 64 patches
   head_blocks: 1
-  norm: none             # ours: no BatchNorm in D (with it D won within ~100 steps)
+  norm: spectral         # paper: BatchNorm; ours: spectral norm on every conv (with BatchNorm D won within
+                         # ~100 steps; with no norm G drew stripes and grids, then collapsed)
   dropout: 0.0           # paper: 0.5; ours 0 here: with it G stayed in an all-black optimum on this small set
   input_noise: 0.0
 train_autoencoder:

@@ -46,7 +46,7 @@ train = True  # False: only plot an existing run (make figures)
 resume = False  # continue from RUN/cgan/last.pt
 n_samples = 4  # synthesized layouts per held-out tile in the final figure
 n_tiles = 3  # held-out tiles in the final figure
-dropout = 0.95  # inference dropout rate (paper: 0.95)
+dropout = None  # inference dropout rate (None: the rate G was trained with; the paper samples at 0.95)
 figures_dir = "figures"  # PNG + PDF of every figure go here
 
 # %%
@@ -76,6 +76,7 @@ elif not (phase_dir / "last.pt").exists():
     raise StreetlibError(f"train=False but there is no trained cGAN in {phase_dir}; run with train=True first")
 losses = read_losses(phase_dir)
 synth = load_synthesizer(phase_dir / "last.pt", device="cpu")
+dropout = synth.dropout_rate(dropout)
 print(f"generator: {count_parameters(synth.generator):,} parameters; trained {int(losses['step'].max())} steps")
 
 # %% [markdown]

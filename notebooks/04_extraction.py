@@ -39,7 +39,7 @@ run_dir = "runs/sample"  # RUN/cgan/last.pt synthesizes the image of the figure
 device = "auto"  # auto, cpu or cuda
 n_samples = 8  # synthesized candidates for the figure; the one with most street is drawn
 n_tiles = 12  # real tiles in the round-trip table
-dropout = 0.95  # inference dropout rate (paper: 0.95)
+dropout = None  # inference dropout rate (None: the rate G was trained with; the paper samples at 0.95)
 seed = 0  # seeds the synthesized image and the choice of tiles
 figures_dir = "figures"  # PNG + PDF of every figure go here
 
@@ -70,6 +70,7 @@ held_out = tile_ids(manifest, split) or tile_ids(manifest)
 
 # %%
 synth = load_synthesizer(Path(run_dir) / "cgan" / "last.pt", device=device)
+dropout = synth.dropout_rate(dropout)
 rng = np.random.default_rng(seed)
 tile = read_tile(data_dir, held_out[int(rng.integers(len(held_out)))], manifest)
 samples = synth.sample(tile, n=n_samples, dropout=dropout, seed=seed)

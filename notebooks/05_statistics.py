@@ -43,7 +43,7 @@ run_dir = "runs/sample"  # RUN/cgan/last.pt synthesizes the layouts
 device = "auto"  # auto, cpu or cuda
 n_tiles = 32  # held-out condition tiles (None: all)
 n_samples = 8  # synthesized layouts per condition tile
-dropout = 0.95  # inference dropout rate (paper: 0.95)
+dropout = None  # inference dropout rate (None: the rate G was trained with; the paper samples at 0.95)
 seed = 0  # seeds the samples and the metric's random vertex pairs
 figures_dir = "figures"  # PNG + PDF of every figure go here
 
@@ -73,6 +73,7 @@ if n_tiles is not None:
     condition_tiles = spread(condition_tiles, n_tiles)
 area_km2 = (manifest["tile_size_px"] * manifest["resolution_m"] / 1000) ** 2
 synth = load_synthesizer(Path(run_dir) / "cgan" / "last.pt", device=device)
+dropout = synth.dropout_rate(dropout)
 print(f"{len(condition_tiles)} held-out tiles ({split}) x {n_samples} samples, dropout {dropout}, tile {area_km2:.2f} km²")
 
 # %% [markdown]

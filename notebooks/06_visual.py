@@ -35,7 +35,7 @@ profile = "configs/sample.yaml"  # training profile (for its held-out split name
 run_dir = "runs/sample"  # RUN/cgan/last.pt synthesizes the layouts; RUN/export/ gets the export
 device = "auto"  # auto, cpu or cuda
 n_samples = 8  # samples per case for the variability numbers, at least 3
-dropout = 0.95  # inference dropout rate (paper: 0.95)
+dropout = None  # inference dropout rate (None: the rate G was trained with; the paper samples at 0.95)
 seed = 0  # seeds the samples
 figures_dir = "figures"  # PNG + PDF of every figure go here
 
@@ -59,6 +59,7 @@ manifest = load_manifest(data_dir)
 split = load_profile(profile).loader.select_split
 candidates = tile_ids(manifest, split) or tile_ids(manifest)
 synth = load_synthesizer(Path(run_dir) / "cgan" / "last.pt", device=device)
+dropout = synth.dropout_rate(dropout)
 tiles = {t: read_tile(data_dir, t, manifest) for t in candidates}
 
 # %% [markdown]

@@ -219,7 +219,7 @@ def synthesize_region(
     conditions: RegionConditions,
     *,
     n: int = 1,
-    dropout: float = 0.95,
+    dropout: float | None = 0.95,
     where: str | Sequence[str] = "all",
     seed: int = 0,
     overlap_px: int | None = None,
@@ -234,7 +234,8 @@ def synthesize_region(
     synth : a loaded :class:`streetlib.synthesize.Synthesizer`
     conditions : the region's condition rasters
     n : number of layouts
-    dropout, where : the paper's test-time dropout (see :func:`streetlib.synthesize.synthesize`)
+    dropout, where : the paper's test-time dropout (see :func:`streetlib.synthesize.synthesize`;
+        ``None``: the rate G was trained with)
     seed : layout ``k`` uses seed ``seed + k``
     overlap_px : window overlap; default a quarter of the window, rounded to the model's step
     window_px : window side; default the model's tile size. A window as large as
@@ -251,6 +252,7 @@ def synthesize_region(
     from streetlib.stitch import stitch
 
     step = SCALE * 2**synth.profile.generator.down_blocks
+    rate = synth.dropout_rate(dropout)
     window = window_px or synth.profile.tile_size_px
     if window % step:
         raise StreetlibError(f"window_px must be a multiple of {step}, got {window}")
@@ -271,7 +273,7 @@ def synthesize_region(
         def sample(row0: int, col0: int, k=k) -> np.ndarray:
             x = encoded[:, row0 : row0 + window, col0 : col0 + window].unsqueeze(0)
             masks = torch.Generator(device=synth.device).manual_seed((seed + k) * 1_000_003 + row0 * 7919 + col0)
-            with torch.no_grad(), synth.generator.sampling(dropout, where if dropout > 0 else "none", masks):
+            with torch.no_grad(), synth.generator.sampling(rate, where if rate > 0 else "none", masks):
                 positional = region_dropout(synth.generator, window, (row0, col0), seed + k)
                 with positional if region_masks else contextlib.nullcontext():
                     y = synth.generator(synth.encoder(x)).float()
@@ -367,7 +369,7 @@ def design_region(
     out_dir: str | Path,
     *,
     n: int = 4,
-    dropout: float = 0.95,
+    dropout: float | None = 0.95,
     where: str | Sequence[str] = "all",
     seed: int = 0,
     repair: bool = True,

@@ -79,13 +79,17 @@ class Synthesizer:
             raise StreetlibError(f"conditions are {x.shape[1]} x {x.shape[2]} px; H and W must be multiples of {step}")
         return x
 
+    def dropout_rate(self, dropout: float | None) -> float:
+        """``dropout``, or for ``None`` the rate G was trained with (``generator.train_dropout``)."""
+        return self.profile.generator.train_dropout if dropout is None else float(dropout)
+
     @torch.no_grad()
     def sample(
         self,
         conditions: Any,
         *,
         n: int = 8,
-        dropout: float = DEFAULT_DROPOUT,
+        dropout: float | None = DEFAULT_DROPOUT,
         where: str | Sequence[str] = "all",
         seed: int = 0,
         batch_size: int = 8,
@@ -93,6 +97,7 @@ class Synthesizer:
         """n street rasters for one condition set; see :func:`synthesize`."""
         if n < 1:
             raise StreetlibError(f"n must be >= 1, got {n}")
+        dropout = self.dropout_rate(dropout)
         x = self.encode(conditions).unsqueeze(0).to(self.device)
         features = self.encoder(x)
         rng = torch.Generator(device=self.device).manual_seed(int(seed))
@@ -125,7 +130,7 @@ def synthesize(
     conditions: Any,
     *,
     n: int = 8,
-    dropout: float = DEFAULT_DROPOUT,
+    dropout: float | None = DEFAULT_DROPOUT,
     where: str | Sequence[str] = "all",
     seed: int = 0,
     device: str = "cpu",
@@ -138,7 +143,9 @@ def synthesize(
     checkpoint : cGAN checkpoint path (``runs/NAME/cgan/last.pt``) or a loaded :class:`Synthesizer`
     conditions : TileArrays, mapping of raw bands, or encoded tensor (C, H, W)
     n : number of samples
-    dropout : rate in [0, 1) of the active dropout layers (paper: 0.95); 0 = deterministic
+    dropout : rate in [0, 1) of the active dropout layers (paper: 0.95); 0 = deterministic;
+        ``None`` = the rate G was trained with. A G trained at a low rate (the sample
+        profile: 0.2) draws little at 0.95 in its texture blocks: use ``None`` there.
     where : ``"all"`` (structure + texture blocks), ``"structure"`` (the residual
         blocks trained with dropout), ``"texture"`` (the upsampling blocks trained
         with dropout), or a list of block names such as ``["res0", "up1"]``

@@ -58,6 +58,9 @@ class _CopySynth:
         self.generator = _CopyStreets()
         self.device = torch.device("cpu")
 
+    def dropout_rate(self, dropout):
+        return 0.0 if dropout is None else dropout
+
     def encode(self, bands):
         streets = torch.from_numpy(np.asarray(bands["population"], dtype=np.float32) / 255.0)
         return torch.stack([torch.zeros_like(streets), streets, torch.zeros_like(streets)])

@@ -149,3 +149,24 @@ def test_discriminator_options_norm_and_position_scores():
     with torch.no_grad():
         scores = d(torch.rand(2, 1, 32, 32), torch.rand(2, 3, 4, 4))
     assert scores.shape == (2, 1, 4, 4)  # one score per 1/8-resolution position, patches stitched back
+
+
+def test_spectral_discriminator_bounds_every_conv_and_round_trips(tmp_path):
+    opts = dataclasses.replace(TINY_D, patch_px=16, norm="spectral")
+    d = define_discriminator(3, opts, 32)
+    convs = [m for m in d.modules() if isinstance(m, torch.nn.Conv2d)]
+    assert convs and all(torch.nn.utils.parametrize.is_parametrized(m, "weight") for m in convs)
+    assert not any(isinstance(m, (torch.nn.BatchNorm2d, torch.nn.InstanceNorm2d)) for m in d.modules())
+    y, f = torch.rand(2, 1, 32, 32), torch.rand(2, 3, 4, 4)
+    d.train()
+    for _ in range(30):  # power iteration converges while training runs
+        d(y, f)
+    for m in convs:
+        sigma = torch.linalg.matrix_norm(m.weight.detach().flatten(1), ord=2)
+        assert sigma <= 1.05
+    torch.save(d.state_dict(), tmp_path / "d.pt")
+    again = define_discriminator(3, opts, 32)
+    again.load_state_dict(torch.load(tmp_path / "d.pt", weights_only=True))
+    d.eval(), again.eval()
+    with torch.no_grad():
+        assert torch.equal(d(y, f), again(y, f))

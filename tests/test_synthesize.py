@@ -140,3 +140,11 @@ def test_cli_bad_checkpoint_is_one_line(tmp_path, capsys):
     assert main(["synthesize", "--checkpoint", str(bad), "--tile", "x", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("streetlib: error: checkpoint") and "\n" not in err
+
+
+def test_dropout_none_samples_at_the_training_rate(run, tile):
+    _, checkpoint = run
+    synth = load_synthesizer(checkpoint)
+    rate = synth.profile.generator.train_dropout
+    assert rate > 0 and synth.dropout_rate(None) == rate and synth.dropout_rate(0.9) == 0.9
+    assert np.array_equal(synth.sample(tile, n=2, dropout=None, seed=3), synth.sample(tile, n=2, dropout=rate, seed=3))

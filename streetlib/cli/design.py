@@ -21,7 +21,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--area", help="which recipe area's sources to use (default: the first)")
     parser.add_argument("-n", type=int, default=4, help="number of layouts (default 4)")
     parser.add_argument("--out", required=True, help="output directory")
-    parser.add_argument("--dropout", type=float, default=0.95, help="test-time dropout rate (paper: 0.95)")
+    parser.add_argument("--dropout", type=float, default=None,
+                        help="test-time dropout rate (default: the rate G was trained with; the paper samples at 0.95)")
     parser.add_argument("--where", default="all", help="dropout blocks: all, structure, texture or names like res0,up1")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-repair", action="store_true", help="keep the extracted graph as is (paper fidelity)")

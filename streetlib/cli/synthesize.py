@@ -19,7 +19,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     source.add_argument("--conditions", help="3-band GeoTIFF (elevation, population, land use) or a dataset dir")
     parser.add_argument("--data", help="dataset directory for --tile")
     parser.add_argument("-n", type=int, default=8, help="number of samples (default 8)")
-    parser.add_argument("--dropout", type=float, default=0.95, help="test-time dropout rate (default 0.95, the paper's)")
+    parser.add_argument("--dropout", type=float, default=None,
+                        help="test-time dropout rate (default: the rate G was trained with; the paper samples at 0.95)")
     parser.add_argument("--where", default="all",
                         help="dropout blocks: all, structure, texture, or comma-separated names (res0,up1)")
     parser.add_argument("--seed", type=int, default=0)
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     where = args.where if args.where in ("all", "structure", "texture", "none") else args.where.split(",")
     samples = synth.sample(tile, n=args.n, dropout=args.dropout, where=where, seed=args.seed)
     written = write_samples(samples, args.out, stem=tile.id, transform=tile.transform, crs=tile.crs)
-    fig = plot_samples(samples, tile.landuse, title=f"{tile.id}: dropout {args.dropout:g} in {args.where}")
+    fig = plot_samples(samples, tile.landuse, title=f"{tile.id}: dropout {synth.dropout_rate(args.dropout):g} in {args.where}")
     written += save_figure(fig, f"{args.out}/{tile.id}_samples.png")
     plt.close(fig)
     spread = f", pairwise disagreement {pairwise_disagreement(samples):.4f}" if len(samples) > 1 else ""

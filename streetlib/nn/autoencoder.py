@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import torch
 from torch import nn
+from torch.nn.utils import parametrize
 
 from streetlib.errors import StreetlibError
 from streetlib.nn.blocks import ConvBNReLU, DownBlock, ResBlock, UpBlock, widths
@@ -90,7 +91,9 @@ def init_weights(module: nn.Module, gain: float = 0.02) -> nn.Module:
     """Conv weights ~ N(0, gain), BatchNorm weights ~ N(1, gain), biases 0 (DCGAN's init)."""
     for m in module.modules():
         if isinstance(m, (nn.Conv2d, nn.ConvTranspose2d)):
-            nn.init.normal_(m.weight, 0.0, gain)
+            # a spectrally normalised conv computes .weight; initialise the tensor it is computed from
+            parametrized = parametrize.is_parametrized(m, "weight")
+            nn.init.normal_(m.parametrizations.weight.original if parametrized else m.weight, 0.0, gain)
             if m.bias is not None:
                 nn.init.zeros_(m.bias)
         elif isinstance(m, nn.BatchNorm2d):

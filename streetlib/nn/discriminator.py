@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import torch
 from torch import nn
+from torch.nn.utils.parametrizations import spectral_norm
 
 from streetlib.errors import StreetlibError
 from streetlib.nn.autoencoder import SCALE, check_tile_size
@@ -38,7 +39,9 @@ LEAK = 0.2
 
 class Discriminator(nn.Module):
     """D(y, F_s): y (B, 1, S, S) in [-1, 1], F_s (B, C_f, S/8, S/8) -> scores (B, 1, S/P, S/P), float
-    (``scores="position"``: (B, 1, S/8, S/8)). ``norm`` picks BatchNorm, InstanceNorm or none."""
+    (``scores="position"``: (B, 1, S/8, S/8)). ``norm`` picks BatchNorm, InstanceNorm, none, or spectral
+    normalisation of every convolution (Miyato et al. 2018: bounds D's Lipschitz constant, so D
+    cannot outrun G on a small training set)."""
 
     def __init__(self, feature_channels: int, options: DiscriminatorOptions, tile_size_px: int):
         super().__init__()
@@ -46,20 +49,25 @@ class Discriminator(nn.Module):
         self.patch_px = options.patch_px
         self.scores = options.scores
         w = widths(options.width, options.max_width, N_DOWN - 1)
+        block_norm = "none" if options.norm == "spectral" else options.norm
         layers: list[nn.Module] = []
         in_channels = 1
         for i in range(N_DOWN):
-            norm = options.norm if i > 0 else "none"
+            norm = block_norm if i > 0 else "none"
             layers.append(DownBlock(in_channels, w[i], norm=norm, negative_slope=LEAK))
             in_channels = w[i]
         self.down = nn.Sequential(*layers)
         head: list[nn.Module] = []
         in_channels = w[-1] + feature_channels
         for _ in range(options.head_blocks):
-            head += [ConvBNReLU(in_channels, w[-1], 3, norm=options.norm, negative_slope=LEAK), nn.Dropout(options.dropout)]
+            head += [ConvBNReLU(in_channels, w[-1], 3, norm=block_norm, negative_slope=LEAK), nn.Dropout(options.dropout)]
             in_channels = w[-1]
         head.append(nn.Conv2d(in_channels, 1, 3, padding=1))
         self.head = nn.Sequential(*head)
+        if options.norm == "spectral":
+            for module in self.modules():
+                if isinstance(module, nn.Conv2d):
+                    spectral_norm(module)
 
     def forward(self, y: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
         b, _, s, _ = y.shape

@@ -116,7 +116,7 @@ class DiscriminatorOptions:
     patch_px: int = 64  # paper: 64 x 64 patches
     dropout: float = 0.5  # paper: 0.5
     head_blocks: int = 2  # 3x3 conv blocks after F_s is joined
-    norm: Literal["batch", "instance", "none"] = "batch"  # normalisation in D's blocks (paper: BatchNorm blocks)
+    norm: Literal["batch", "instance", "none", "spectral"] = "batch"  # D's blocks (paper: BatchNorm); spectral = every conv spectrally normalised
     scores: Literal["patch", "position"] = "patch"  # one score per patch, or per 1/8-resolution position in it
     input_noise: float = 0.0  # std of Gaussian noise on D's inputs while training (instance noise); 0 = paper
 
