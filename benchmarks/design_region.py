@@ -62,6 +62,7 @@ def main() -> None:
     parser.add_argument("--bbox", default="26.930,60.520,26.970,60.540", help="west,south,east,north")
     parser.add_argument("--area", default="kouvola")
     parser.add_argument("-n", type=int, default=2)
+    parser.add_argument("--overlap", type=int, help="window overlap in px (default: a quarter window, as design)")
     parser.add_argument("--dropout", type=float, default=None, help="default: the rate G was trained with")
     args = parser.parse_args()
     warnings.simplefilter("ignore", MetricWarning)
@@ -74,19 +75,19 @@ def main() -> None:
     args.dropout = synth.dropout_rate(args.dropout)
     window = synth.profile.tile_size_px
     step = SCALE * 2**synth.profile.generator.down_blocks
-    overlap = max(step, (window // 4) // step * step)
+    overlap = args.overlap if args.overlap is not None else max(step, (window // 4) // step * step)
     rows, cols = conditions.shape
     print(f"region {cols} x {rows} px = {conditions.area_km2:.1f} km², window {window} px, overlap {overlap} px")
     real = extract_graph(conditions.streets, transform=conditions.transform, crs=conditions.crs)
     print(f"conditions {t_conditions:.1f} s; real streets: largest component "
           f"{largest_component_length_share(real):.1%} of {sum(d['length'] for *_, d in real.edges(data=True)) / 1000:.1f} km, "
           f"seam score {seam_score(real, conditions.transform, conditions.shape, window, overlap):.2f}")
-    print("| masks | layout | synth s | extract+repair s | LCC extracted | LCC repaired | seam score (dead ends in overlaps / elsewhere) |")
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+    print("| masks | layout | synth s | extract+repair s | LCC extracted | LCC repaired | seam score extracted | seam score repaired |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for region_masks in (True, False):
         for k in range(args.n):
             t0 = time.perf_counter()
-            raster = synthesize_region(synth, conditions, n=1, dropout=args.dropout, seed=k,
+            raster = synthesize_region(synth, conditions, n=1, dropout=args.dropout, seed=k, overlap_px=overlap,
                                        region_masks=region_masks, progress=False)[0]
             t1 = time.perf_counter()
             G, info = layout_graph(raster, conditions)
@@ -94,7 +95,8 @@ def main() -> None:
             unrepaired = extract_graph(raster, transform=conditions.transform, crs=conditions.crs)
             score = seam_score(unrepaired, conditions.transform, conditions.shape, window, overlap)
             print(f"| {'region' if region_masks else 'per window'} | {k} | {t1 - t0:.1f} | {t2 - t1:.1f} | "
-                  f"{info['lcc_share_extracted']:.1%} | {info['lcc_share']:.1%} | {score:.2f} |")
+                  f"{info['lcc_share_extracted']:.1%} | {info['lcc_share']:.1%} | {score:.2f} | "
+                  f"{seam_score(G, conditions.transform, conditions.shape, window, overlap):.2f} |")
     print(f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 

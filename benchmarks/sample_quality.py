@@ -20,6 +20,12 @@ by the real standard deviation, and the two-sample KS statistic). Lower is
 closer. A metric counts as *beaten* when the synthesized set is closer than a
 null on that statistic.
 
+Condition adherence (:func:`streetlib.adherence.condition_adherence`: share
+of street length on water, street density per land-use class, Spearman
+correlation of street density with population and slope) of every set against
+the held-out tile's own conditions: the real streets give what obeying them
+looks like, the nulls what ignoring them looks like.
+
 Also measures diversity: mean pairwise pixel disagreement of 8 samples per
 tile for each dropout rate, in all / structure / texture blocks.
 
@@ -36,6 +42,7 @@ import argparse
 import json
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +51,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 SETS = ("synthesized", "null: grid", "null: random train tile")
+ADHERENCE_PREFIX = "adherence_"
 
 
 def grid_raster(size: int, spacing_px: float, offset: tuple[float, float], width_px: int = 3) -> np.ndarray:
@@ -62,13 +70,34 @@ def grid_raster(size: int, spacing_px: float, offset: tuple[float, float], width
 
 
 def metrics_of(raster: np.ndarray, tile, seed: int, area_km2: float) -> dict:
+    """The paper's metrics of a raster's extracted graph, and its adherence to ``tile``'s conditions."""
+    from streetlib.adherence import condition_adherence
     from streetlib.extract import extract_graph
     from streetlib.metrics import block_count, layout_metrics
 
     G = extract_graph(raster, transform=tile.transform, crs=tile.crs)
     row = layout_metrics(G, seed=seed, area_km2=area_km2)
     row["block_count"] = block_count(G)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # correlations are undefined on flat or empty tiles: NaN
+        adherence = condition_adherence(raster, landuse=tile.landuse, population=tile.population,
+                                        elevation=tile.elevation, transform=tile.transform)
+    row.update({ADHERENCE_PREFIX + key: value for key, value in adherence.items()})
     return row
+
+
+def adherence_table(rows: dict[str, list[dict]]) -> list[str]:
+    """Markdown rows: per adherence number, its mean over the tiles of each set (NaN-aware)."""
+    import pandas as pd
+
+    frames = {name: pd.DataFrame(r) for name, r in rows.items()}
+    keys = [k for k in frames["real"].columns if k.startswith(ADHERENCE_PREFIX) and frames["real"][k].notna().any()]
+    lines = ["| condition adherence (mean per tile) | " + " | ".join(frames) + " |",
+             "| --- | " + " | ".join("---:" for _ in frames) + " |"]
+    for key in keys:
+        cells = [f"{frames[name][key].mean():.3g}" if key in frames[name] else "-" for name in frames]
+        lines.append(f"| {key[len(ADHERENCE_PREFIX):]} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def main(argv=None) -> int:
@@ -148,6 +177,8 @@ def main(argv=None) -> int:
               f"{s['ks_statistic']:.3f} | {g['ks_statistic']:.3f} | {r['ks_statistic']:.3f} |")
     print(f"\nsynthesized closer than both nulls: {beats['wasserstein_normalised']}/5 metrics on W1/σ, "
           f"{beats['ks_statistic']}/5 on KS")
+    print("\nadherence to the held-out tile's own conditions (streetlib.adherence; the nulls' streets ignore them)\n")
+    print("\n".join(adherence_table(rows)))
 
     tiles_for_diversity = held_out[:: max(1, len(held_out) // args.diversity_tiles)][: args.diversity_tiles]
     spread = {}

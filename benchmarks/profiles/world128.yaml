@@ -7,6 +7,7 @@ seed: 0
 data: data/world128
 run: runs/world128
 device: auto
+threads: 1             # one torch thread: the measured run shared the 2 cores with another training run
 encoding:
   landuse: code          # the paper's single land-use band
   terrain: elevation     # the paper's elevation band
