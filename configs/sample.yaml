@@ -28,8 +28,8 @@ generator:
   norm: instance         # paper: BatchNorm; ours here: with BatchNorm the eval-mode output (running statistics)
                          # drifted from the trained one and collapsed to black or stripes on this small set
 discriminator:
-  width: 8
-  max_width: 32
+  width: 16              # ours; at 8 -> 32 channels G drew 2.5x the real intersections (a dense mesh)
+  max_width: 64
   patch_px: 64           # paper: 64 x 64 patches
   head_blocks: 1
   norm: spectral         # paper: BatchNorm; ours: spectral norm on every conv (with BatchNorm D won within

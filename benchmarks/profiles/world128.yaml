@@ -1,5 +1,5 @@
 # Benchmark-only profile (benchmarks/sample_quality.py): configs/sample.yaml's networks
-# and settings on the 128 px world set of benchmarks/recipes/world128.yaml (922 tiles,
+# and settings (but D's widths) on the 128 px world set of benchmarks/recipes/world128.yaml (922 tiles,
 # 644 train), for a fairer measure than the 44 sample tiles. Steps and options as the sample profile.
 name: world128
 tile_size_px: 128
@@ -28,8 +28,8 @@ generator:
   norm: instance         # paper: BatchNorm; ours here: with BatchNorm the eval-mode output (running statistics)
                          # drifted from the trained one and collapsed to black or stripes on this small set
 discriminator:
-  width: 8
-  max_width: 32
+  width: 8               # not the sample profile's 16 -> 64: on this set that D left G too sparse
+  max_width: 32          # (a fifth of the real street length, 0/5 metrics even against the grid null)
   patch_px: 64           # paper: 64 x 64 patches
   head_blocks: 1
   norm: spectral         # paper: BatchNorm; ours: spectral norm on every conv (with BatchNorm D won within
