@@ -12,8 +12,9 @@ upstream location that :mod:`streetlib.sources.download` fetches once into a
 cache directory, or reads from a local data root (``--data-root``) where
 ``path`` names it.
 
-:func:`load_yaml_dataclass` is the generic loader; training profiles in
-``configs/`` use it too.
+:func:`load_yaml_dataclass` is the generic loader; training profiles
+(:func:`streetlib.nn.options.load_profile`, which adds ``extends:``) read their
+YAML with :func:`read_yaml` and validate it with :func:`from_dict` the same way.
 """
 
 from __future__ import annotations
@@ -316,16 +317,20 @@ def resolve_path(value: str, base: Path, where: str) -> Path:
 
 def load_yaml_dataclass(cls: type[T], path: str | Path, *, what: str = "config") -> T:
     """Read YAML at ``path`` into dataclass ``cls``, validating keys and types."""
+    return from_dict(cls, read_yaml(path, what=what), where=f"{what} {path}")
+
+
+def read_yaml(path: str | Path, *, what: str = "config") -> Any:
+    """The plain data of a YAML file; a missing file or bad YAML is one clear error."""
     path = Path(path)
     if not path.is_file():
         raise StreetlibError(f"{what} file not found: {path}")
     try:
-        data = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         at = f" (line {mark.line + 1})" if mark else ""
         raise StreetlibError(f"{what} {path}: not valid YAML{at}: {getattr(error, 'problem', error)}") from None
-    return from_dict(cls, data, where=f"{what} {path}")
 
 
 def from_dict(cls: type[T], data: Any, *, where: str, key: str = "") -> T:

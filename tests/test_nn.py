@@ -170,3 +170,17 @@ def test_spectral_discriminator_bounds_every_conv_and_round_trips(tmp_path):
     d.eval(), again.eval()
     with torch.no_grad():
         assert torch.equal(d(y, f), again(y, f))
+
+
+def test_profile_extends_another_and_overrides_only_what_it_names(tmp_path):
+    from streetlib.nn.options import load_profile
+
+    (tmp_path / "base.yaml").write_text("name: base\ntile_size_px: 64\ndiscriminator: {width: 8, max_width: 32}\n")
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "child.yaml").write_text("extends: ../base.yaml\nname: child\ndiscriminator: {width: 16}\n")
+    child, base = load_profile(tmp_path / "sub" / "child.yaml"), load_profile(tmp_path / "base.yaml")
+    assert child.name == "child" and child.tile_size_px == 64
+    assert child.discriminator == dataclasses.replace(base.discriminator, width=16)
+    (tmp_path / "base.yaml").write_text("extends: sub/child.yaml\nname: base\n")
+    with pytest.raises(StreetlibError, match="leads back to itself"):
+        load_profile(tmp_path / "sub" / "child.yaml")

@@ -1,56 +1,9 @@
 # Benchmark-only profile (benchmarks/sample_quality.py): configs/sample.yaml with the
 # other condition encoding (one-hot land use, elevation + slope), to measure which encoding
 # the model respects better. Everything else as the sample profile.
+extends: ../../configs/sample.yaml
 name: sample_onehot
-tile_size_px: 128
-seed: 0
-data: data/sample
 run: runs/sample_onehot
-device: auto
 encoding:
   landuse: onehot        # ten 0/1 land-use bands instead of the paper's single coded band
   terrain: elevation+slope
-autoencoder:
-  width: 8
-  max_width: 32
-  res_blocks: 2
-  feature_channels: 8
-generator:
-  width: 32
-  max_width: 64
-  down_blocks: 1
-  res_blocks: 6
-  dropout_res_blocks: [0, 1, 2, 3, 4, 5]   # paper: six residual blocks
-  dropout_up_blocks: [0, 1]                # paper: two upsampling blocks
-  train_dropout: 0.2     # paper: 0.5; ours: at these widths 0.5 in eight blocks left G too noisy to draw
-                         # lines (blobs); 0 collapsed to one periodic texture; 0.2 drew connected streets
-  norm: instance         # paper: BatchNorm; ours here: with BatchNorm the eval-mode output (running statistics)
-                         # drifted from the trained one and collapsed to black or stripes on this small set
-discriminator:
-  width: 16              # ours; at 8 -> 32 channels G drew 2.5x the real intersections (a dense mesh)
-  max_width: 64
-  patch_px: 64           # paper: 64 x 64 patches
-  head_blocks: 1
-  norm: spectral         # paper: BatchNorm; ours: spectral norm on every conv (with BatchNorm D won within
-                         # ~100 steps; with no norm G drew stripes and grids, then collapsed)
-  dropout: 0.0           # paper: 0.5; ours 0 here: with it G stayed in an all-black optimum on this small set
-  input_noise: 0.0
-train_autoencoder:
-  steps: 300
-  batch_size: 8
-  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 300, lr_gamma: 0.1}   # paper
-  sample_every: 100
-  checkpoint_every: 100
-  eval_every: 25
-train_cgan:
-  steps: 1500
-  batch_size: 4
-  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 100000, lr_gamma: 0.1}   # paper lr and betas; no decay in this short run
-  sample_every: 250
-  checkpoint_every: 250
-  l1_weight: 0.0         # paper: least-squares losses only
-loader:
-  workers: 0
-  augment: true
-  select_split: test
-  sample_tiles: 4

@@ -1,57 +1,11 @@
 # Benchmark-only profile (benchmarks/sample_quality.py): configs/sample.yaml's networks
-# and settings (but D's widths) on the 128 px world set of benchmarks/recipes/world128.yaml (922 tiles,
-# 644 train), for a fairer measure than the 44 sample tiles. Steps and options as the sample profile.
+# and settings, but D's widths, on the 128 px world set of benchmarks/recipes/world128.yaml
+# (922 tiles, 644 train), for a fairer measure than the 44 sample tiles.
+extends: ../../configs/sample.yaml
 name: world128
-tile_size_px: 128
-seed: 0
 data: data/world128
 run: runs/world128
-device: auto
 threads: 1             # one torch thread: the measured run shared the 2 cores with another training run
-encoding:
-  landuse: code          # the paper's single land-use band
-  terrain: elevation     # the paper's elevation band
-autoencoder:
-  width: 8
-  max_width: 32
-  res_blocks: 2
-  feature_channels: 8
-generator:
-  width: 32
-  max_width: 64
-  down_blocks: 1
-  res_blocks: 6
-  dropout_res_blocks: [0, 1, 2, 3, 4, 5]   # paper: six residual blocks
-  dropout_up_blocks: [0, 1]                # paper: two upsampling blocks
-  train_dropout: 0.2     # paper: 0.5; ours: at these widths 0.5 in eight blocks left G too noisy to draw
-                         # lines (blobs); 0 collapsed to one periodic texture; 0.2 drew connected streets
-  norm: instance         # paper: BatchNorm; ours here: with BatchNorm the eval-mode output (running statistics)
-                         # drifted from the trained one and collapsed to black or stripes on this small set
 discriminator:
   width: 8               # not the sample profile's 16 -> 64: on this set that D left G too sparse
   max_width: 32          # (a fifth of the real street length, 0/5 metrics even against the grid null)
-  patch_px: 64           # paper: 64 x 64 patches
-  head_blocks: 1
-  norm: spectral         # paper: BatchNorm; ours: spectral norm on every conv (with BatchNorm D won within
-                         # ~100 steps; with no norm G drew stripes and grids, then collapsed)
-  dropout: 0.0           # paper: 0.5; ours 0 here: with it G stayed in an all-black optimum on this small set
-  input_noise: 0.0
-train_autoencoder:
-  steps: 300
-  batch_size: 8
-  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 300, lr_gamma: 0.1}   # paper
-  sample_every: 100
-  checkpoint_every: 100
-  eval_every: 25
-train_cgan:
-  steps: 1500
-  batch_size: 4
-  optim: {lr: 2.0e-4, betas: [0.5, 0.999], lr_step: 100000, lr_gamma: 0.1}   # paper lr and betas; no decay in this short run
-  sample_every: 250
-  checkpoint_every: 250
-  l1_weight: 0.0         # paper: least-squares losses only
-loader:
-  workers: 0
-  augment: true
-  select_split: test
-  sample_tiles: 4

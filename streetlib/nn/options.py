@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 from typing import Any, Literal
 
-from streetlib.config import from_dict, load_yaml_dataclass
+from streetlib.config import from_dict, read_yaml
 from streetlib.errors import StreetlibError
 
 # ----------------------------------------------------------------- encoding
@@ -205,9 +205,34 @@ class Profile:
 
 
 def load_profile(path: str | Path) -> Profile:
-    """Read and validate a training profile YAML (e.g. ``configs/sample.yaml``)."""
-    profile = load_yaml_dataclass(Profile, path, what="profile")
+    """Read and validate a training profile YAML (e.g. ``configs/sample.yaml``).
+
+    A profile may start from another with ``extends: OTHER.yaml`` (a path
+    relative to the profile's own file) and give only what differs: mappings
+    merge key by key, any other value (lists included) replaces the base's.
+    """
+    profile = from_dict(Profile, _profile_data(Path(path), ()), where=f"profile {path}")
     return dataclasses.replace(profile, source_path=str(path))
+
+
+def _profile_data(path: Path, chain: tuple[Path, ...]) -> Any:
+    data = read_yaml(path, what="profile")
+    if not isinstance(data, dict) or "extends" not in data:
+        return data
+    data = dict(data)
+    base = path.parent / str(data.pop("extends"))
+    if base.resolve() in chain + (path.resolve(),):
+        raise StreetlibError(f"profile {path}: 'extends: {base}' leads back to itself")
+    return _merge(_profile_data(base, chain + (path.resolve(),)), data)
+
+
+def _merge(base: Any, override: dict[str, Any]) -> dict[str, Any]:
+    if not isinstance(base, dict):
+        return override
+    merged = dict(base)
+    for key, value in override.items():
+        merged[key] = _merge(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) else value
+    return merged
 
 
 def profile_to_dict(profile: Profile) -> dict[str, Any]:
