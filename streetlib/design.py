@@ -7,13 +7,13 @@
    metric CRS; the real streets come along for comparison), or from a
    conditions directory (``landuse.tif``, ``population.tif``,
    ``elevation.tif`` on one grid, e.g. written by :func:`save_conditions`).
-2. **Synthesis, tile by tile.** The region is covered by overlapping windows
-   of the model's tile size (:mod:`streetlib.stitch`); memory is one window
-   plus two region-sized accumulators, so a 10 x 10 km region runs on a
-   laptop CPU. Dropout masks are drawn per *region* position, not per window
-   (:func:`region_dropout`): two windows that overlap see the same masks on
-   the same ground, so their outputs agree there, and the crossfade leaves no
-   seam for a street to stop dead at.
+2. **Synthesis, tile by tile** (:mod:`streetlib.stitch`): the encoder and
+   G's upsampling head run on overlapping tiles, G's low-resolution trunk in
+   one pass; instance norm takes the statistics of the tile-sized window
+   around each pixel and dropout masks are drawn by region position, so the
+   raster is the same whatever the tiling: no seams for a street to stop
+   dead at. Memory is one tile plus region-sized maps at low resolution, so
+   a 10 x 10 km region runs on a laptop CPU.
 3. **Extraction** of the stitched raster as one graph, then **connectivity
    repair** (:mod:`streetlib.repair`), which the paper's method lacks.
 4. **Outputs** per layout: GeoPackage, Shapefile and GeoJSON (edges with
@@ -24,18 +24,15 @@
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
-import types
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Sequence
 
 import networkx as nx
 import numpy as np
 import pandas as pd
 import rasterio
-import torch
 from rasterio.transform import Affine, from_origin
 
 from streetlib.errors import StreetlibError
@@ -156,64 +153,6 @@ def load_conditions(directory: str | Path) -> RegionConditions:
 # --------------------------------------------------------------------------- synthesis
 
 
-def _hash_uniform(seed: int, layer: int, shape: tuple[int, int, int, int], offset: tuple[int, int]) -> torch.Tensor:
-    """Uniform [0, 1) numbers that depend only on (seed, layer, channel, region row, region col).
-
-    A small integer hash (xor-shift-multiply rounds kept below 2**31, so int64
-    never overflows) evaluated on the region coordinates of every element.
-    """
-    batch, channels, height, width = shape
-    c = torch.arange(channels, dtype=torch.int64).view(1, channels, 1, 1)
-    y = (torch.arange(height, dtype=torch.int64) + offset[0]).view(1, 1, height, 1)
-    x = (torch.arange(width, dtype=torch.int64) + offset[1]).view(1, 1, 1, width)
-    b = torch.arange(batch, dtype=torch.int64).view(batch, 1, 1, 1)
-    h = (seed * 73856093 + layer * 19349663 + b * 83492791) & 0x7FFFFFFF
-    h = (h ^ (c * 2654435 + 12345)) & 0x7FFFFFFF
-    h = (h ^ (y * 40503 + 7)) & 0x7FFFFFFF
-    h = (h * 1103515245 + 12345) & 0x7FFFFFFF
-    h = (h ^ (x * 69069 + 1)) & 0x7FFFFFFF
-    for _ in range(3):
-        h = ((h ^ (h >> 15)) * 0x2C1B3C6D) & 0x7FFFFFFF
-        h = ((h ^ (h >> 12)) * 0x297A2D39) & 0x7FFFFFFF
-    return (h ^ (h >> 15)).to(torch.float64) / float(2**31)
-
-
-@contextlib.contextmanager
-def region_dropout(generator, window_px: int, origin_px: tuple[int, int], seed: int) -> Iterator[None]:
-    """Make the generator's active dropout layers draw masks by region position.
-
-    Inside the context, a dropout layer of spatial size (h, w) in a window
-    of ``window_px`` whose top-left pixel is ``origin_px`` of the region keeps
-    an element where a hash of (seed, layer, channel, region position) is at
-    least its rate. Use it inside ``generator.sampling(...)``, which chooses
-    the layers and rates; ``origin_px`` must be a multiple of every layer's
-    downsampling factor.
-    """
-    layers = list(generator.dropout_layers().values())
-    saved = [layer.__dict__.get("forward") for layer in layers]
-
-    def masked_forward(layer, x, index):
-        if not (layer.forced and layer.p > 0):
-            return x
-        factor = window_px // x.shape[-1]
-        if origin_px[0] % factor or origin_px[1] % factor:
-            raise StreetlibError(f"window origin {origin_px} is not a multiple of the layer factor {factor}")
-        offset = (origin_px[0] // factor, origin_px[1] // factor)
-        keep = _hash_uniform(seed, index, tuple(x.shape), offset) >= layer.p
-        return x * keep.to(device=x.device, dtype=x.dtype) / (1.0 - layer.p)
-
-    try:
-        for index, layer in enumerate(layers):
-            layer.forward = types.MethodType(lambda self, x, i=index: masked_forward(self, x, i), layer)
-        yield
-    finally:
-        for layer, forward in zip(layers, saved):
-            if forward is None:
-                layer.__dict__.pop("forward", None)
-            else:
-                layer.forward = forward
-
-
 def synthesize_region(
     synth,
     conditions: RegionConditions,
@@ -222,12 +161,10 @@ def synthesize_region(
     dropout: float | None = 0.95,
     where: str | Sequence[str] = "all",
     seed: int = 0,
-    overlap_px: int | None = None,
-    window_px: int | None = None,
-    region_masks: bool = True,
+    core_px: int = 512,
     progress: bool = True,
 ) -> np.ndarray:
-    """Street rasters for a region of any size, generated window by window.
+    """Street rasters for a region of any size, generated tile by tile (:mod:`streetlib.stitch`).
 
     Parameters
     ----------
@@ -237,50 +174,35 @@ def synthesize_region(
     dropout, where : the paper's test-time dropout (see :func:`streetlib.synthesize.synthesize`;
         ``None``: the rate G was trained with)
     seed : layout ``k`` uses seed ``seed + k``
-    overlap_px : window overlap; default a quarter of the window, rounded to the model's step
-    window_px : window side; default the model's tile size. A window as large as
-        the region runs it in one pass (the reference the tests compare against)
-    region_masks : draw dropout masks by region position (:func:`region_dropout`);
-        False draws them independently per window (the naive baseline, which
-        leaves seams where neighbouring windows disagree)
+    core_px : side of the tiles the region is computed in, rounded down to the model's step;
+        it bounds memory and does not change the result
 
     Returns
     -------
     uint8 array (n, H, W), 0..255, > 127 street, on the conditions' grid.
     """
     from streetlib.nn.autoencoder import SCALE
-    from streetlib.stitch import stitch
+    from streetlib.stitch import generate_region
 
     step = SCALE * 2**synth.profile.generator.down_blocks
     rate = synth.dropout_rate(dropout)
-    window = window_px or synth.profile.tile_size_px
-    if window % step:
-        raise StreetlibError(f"window_px must be a multiple of {step}, got {window}")
-    if overlap_px is None:
-        overlap_px = max(step, (window // 4) // step * step)
-    if overlap_px % step or not 0 <= overlap_px < window:
-        raise StreetlibError(f"overlap_px must be a multiple of {step} below the tile size {window}, got {overlap_px}")
+    core_px = core_px // step * step
+    if core_px < step:
+        raise StreetlibError(f"core_px must be at least the model's step of {step} px, got {core_px}")
     rows, cols = conditions.shape
-    # pad to whole steps and at least one window; reflect keeps the conditions plausible at the rim
-    height = max(window, math.ceil(rows / step) * step)
-    width = max(window, math.ceil(cols / step) * step)
+    # pad to whole steps; reflect keeps the conditions plausible at the rim
+    height, width = math.ceil(rows / step) * step, math.ceil(cols / step) * step
     pad = ((0, height - rows), (0, width - cols))
     mode = "reflect" if rows > height - rows and cols > width - cols else "edge"
     bands = {b: np.pad(getattr(conditions, b), pad, mode=mode) for b in CONDITION_BANDS}
     encoded = synth.encode({**bands, "resolution_m": conditions.resolution_m}).to(synth.device)
     out = np.zeros((n, rows, cols), dtype=np.uint8)
     for k in range(n):
-        def sample(row0: int, col0: int, k=k) -> np.ndarray:
-            x = encoded[:, row0 : row0 + window, col0 : col0 + window].unsqueeze(0)
-            masks = torch.Generator(device=synth.device).manual_seed((seed + k) * 1_000_003 + row0 * 7919 + col0)
-            with torch.no_grad(), synth.generator.sampling(rate, where if rate > 0 else "none", masks):
-                positional = region_dropout(synth.generator, window, (row0, col0), seed + k)
-                with positional if region_masks else contextlib.nullcontext():
-                    y = synth.generator(synth.encoder(x)).float()
-            return ((y[0, 0].cpu().numpy() + 1.0) / 2.0).clip(0.0, 1.0)
-
-        blended = stitch((height, width), window, overlap_px, sample, progress=progress)
-        out[k] = np.round(blended[:rows, :cols] * 255).astype(np.uint8)
+        raster = generate_region(
+            synth.encoder, synth.generator, encoded, tile_px=synth.profile.tile_size_px, step_px=step,
+            feature_scale=SCALE, rate=rate, where=where, seed=seed + k, core_px=core_px, progress=progress,
+        )
+        out[k] = np.round(raster[:rows, :cols] * 255).astype(np.uint8)
     return out
 
 

@@ -4,18 +4,19 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+from pathlib import Path
 
 import geopandas as gpd
 import networkx as nx
 import numpy as np
 import pytest
 import torch
+import torch.nn.functional as F
 from rasterio.transform import from_origin
 from torch import nn
 
 from streetlib.design import (
     RegionConditions,
-    _hash_uniform,
     design_region,
     load_conditions,
     region_conditions,
@@ -24,13 +25,32 @@ from streetlib.design import (
 )
 from streetlib.errors import StreetlibError
 from streetlib.extract import extract_graph
+from streetlib.nn import define_autoencoder, define_generator
+from streetlib.nn.options import load_profile
+from streetlib.synthesize import Synthesizer
+
+
+class _CopyEncoder(nn.PixelUnshuffle):
+    """A stand-in encoder: lossless and local, (B, 3, H, W) -> (B, 192, H/8, W/8)."""
+
+    def __init__(self):
+        super().__init__(8)
+
+    def radius_px(self):
+        return 0
 
 
 class _CopyStreets(nn.Module):
     """A stand-in generator: draws the streets it is given (population band = 255 on streets)."""
 
-    def forward(self, x):
-        return torch.where(x[:, 1:2] > 0.5, 1.0, -1.0)
+    def trunk(self, f):
+        return f
+
+    def head(self, x):
+        return torch.where(F.pixel_shuffle(x, 8)[:, 1:2] > 0.5, 1.0, -1.0)
+
+    def head_radius_px(self):
+        return 0
 
     def dropout_layers(self):
         return {}
@@ -54,7 +74,7 @@ class _CopySynth:
 
     def __init__(self, tile_size_px: int):
         self.profile = _Profile(tile_size_px)
-        self.encoder = nn.Identity()
+        self.encoder = _CopyEncoder()
         self.generator = _CopyStreets()
         self.device = torch.device("cpu")
 
@@ -92,8 +112,8 @@ def _dead_ends_near(G: nx.Graph, transform, lines_px: list[int], axis: str, with
 
 def test_a_2x2_tile_region_stitches_without_border_artefacts(real_region):
     synth = _CopySynth(tile_size_px=64)
-    stitched = synthesize_region(synth, real_region, n=1, overlap_px=0, progress=False)[0]
-    single = synthesize_region(synth, real_region, n=1, window_px=128, progress=False)[0]
+    stitched = synthesize_region(synth, real_region, n=1, core_px=64, progress=False)[0]
+    single = synthesize_region(synth, real_region, n=1, core_px=128, progress=False)[0]
     np.testing.assert_array_equal(stitched, single)
     np.testing.assert_array_equal(stitched > 127, real_region.streets > 127)
     G_stitched = extract_graph(stitched, transform=real_region.transform)
@@ -104,14 +124,35 @@ def test_a_2x2_tile_region_stitches_without_border_artefacts(real_region):
         )
 
 
-def test_region_dropout_masks_depend_on_region_position_only():
-    shape = (1, 4, 16, 16)
-    a = _hash_uniform(7, 2, shape, (0, 0))
-    b = _hash_uniform(7, 2, shape, (8, 4))  # a window 8 rows down, 4 columns right
-    torch.testing.assert_close(a[..., 8:, 4:], b[..., :8, :12])
-    assert not torch.equal(a, _hash_uniform(8, 2, shape, (0, 0)))  # another seed
-    assert not torch.equal(a, _hash_uniform(7, 3, shape, (0, 0)))  # another layer
-    assert 0.45 < float((a >= 0.5).double().mean()) < 0.55
+def _random_synth(tile_size_px: int = 64, norm: str = "instance") -> Synthesizer:
+    """The sample profile's networks (G with six residual blocks), random weights."""
+    profile = load_profile("configs/sample.yaml")
+    profile = profile.replace(tile_size_px=tile_size_px, generator=dataclasses.replace(profile.generator, norm=norm))
+    torch.manual_seed(0)
+    encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, tile_size_px).encoder.eval()
+    generator = define_generator(profile.autoencoder.feature_channels, profile.generator, tile_size_px).eval()
+    return Synthesizer(encoder, generator, profile, torch.device("cpu"), Path("random"))
+
+
+@pytest.mark.parametrize("norm, dropout", [("instance", 0.0), ("instance", 0.5), ("batch", 0.5)])
+def test_a_real_generator_tile_by_tile_equals_one_pass(real_region, norm, dropout):
+    # G's receptive field (~300 px) is far wider than these 32-64 px tiles, and with instance
+    # norm it has 22 norm layers: only local statistics and positional masks make tiles agree
+    synth = _random_synth(64, norm)
+    region = dataclasses.replace(real_region, **{b: getattr(real_region, b)[:, :112] for b in ("landuse", "population", "elevation")})
+    one_pass = synthesize_region(synth, region, n=1, dropout=dropout, core_px=128, progress=False)[0]
+    for core_px in (64, 32):
+        tiled = synthesize_region(synth, region, n=1, dropout=dropout, core_px=core_px, progress=False)[0]
+        assert np.abs(tiled.astype(int) - one_pass).max() <= 1  # uint8 rounding of float sums in another order
+    assert one_pass.std() > 0
+
+
+def test_a_tile_sized_region_is_the_plain_forward(real_region):
+    # local statistics over a tile-sized region are the tile's instance-norm statistics
+    synth = _random_synth(128)
+    region = synthesize_region(synth, real_region, n=1, dropout=0.0, core_px=64, progress=False)[0]
+    plain = synth.sample(real_region, n=1, dropout=0.0)[0]
+    assert np.abs(region.astype(int) - plain).max() <= 1
 
 
 def test_region_conditions_from_a_recipe_and_bbox_round_trip(tmp_path, tiny_osm_xml):

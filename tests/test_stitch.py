@@ -1,12 +1,13 @@
-"""Overlapping windows blended into one raster."""
+"""Regions tile by tile: tile layout, local statistics, positional dropout masks."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
+import torch
+import torch.nn.functional as F
 
 from streetlib.errors import StreetlibError
-from streetlib.stitch import blend_weights, stitch, window_origins
+from streetlib.stitch import cell_totals, cells_to_elements, local_moments, region_uniform, tiles, window_origins
 
 
 def test_windows_cover_the_region_and_the_last_one_is_aligned_to_the_end():
@@ -19,24 +20,46 @@ def test_windows_cover_the_region_and_the_last_one_is_aligned_to_the_end():
         window_origins(256, 128, 128)
 
 
-def test_weights_are_one_inside_and_fall_towards_the_edges():
-    w = blend_weights(64, 16)
-    assert w.dtype == np.float32 and w.shape == (64, 64)
-    assert (w[16:48, 16:48] == 1).all()
-    assert 0 < w[0, 0] < w[0, 8] < w[0, 20] and w.min() > 0
-    np.testing.assert_allclose(w, w[::-1, ::-1])
+def test_tile_cores_partition_the_region_and_windows_add_a_clamped_halo():
+    layout = tiles((96, 160), 64, 16)
+    covered = torch.zeros(96, 160, dtype=torch.int64)
+    for wr, wc, cr, cc in layout:
+        covered[cr, cc] += 1
+        assert wr.start == max(0, cr.start - 16) and wr.stop == min(96, cr.stop + 16)
+        assert wc.start <= cc.start and cc.stop <= wc.stop <= 160
+    assert (covered == 1).all() and len(layout) == 2 * 3
 
 
-def test_windows_cut_from_one_raster_stitch_back_to_it_exactly():
-    rng = np.random.default_rng(0)
-    truth = rng.random((200, 300)).astype(np.float32)
-    out = stitch(truth.shape, 64, 16, lambda r, c: truth[r : r + 64, c : c + 64])
-    np.testing.assert_allclose(out, truth, rtol=1e-6)
+def test_local_moments_are_those_of_the_clamped_window_around_each_cell():
+    torch.manual_seed(0)
+    x = torch.randn(1, 2, 48, 80, dtype=torch.float64)
+    sums, squares = cell_totals(x, 8)  # 6 x 10 cells
+    mean, var = local_moments(sums, squares, 64, 4)
+    for i, j in [(0, 0), (2, 5), (5, 9)]:
+        r0, c0 = min(max(i - 1, 0), 6 - 4), min(max(j - 1, 0), 10 - 4)  # box of 4 cells, shifted inside
+        window = x[..., r0 * 8 : (r0 + 4) * 8, c0 * 8 : (c0 + 4) * 8]
+        torch.testing.assert_close(mean[..., i, j], window.mean((2, 3)))
+        torch.testing.assert_close(var[..., i, j], window.var((2, 3), unbiased=False))
+    # a window as large as the region: instance norm's own statistics everywhere
+    mean, var = local_moments(sums, squares, 64, 10)
+    torch.testing.assert_close(mean, x.mean((2, 3), keepdim=True).expand_as(mean))
+    torch.testing.assert_close(var, x.var((2, 3), unbiased=False, keepdim=True).expand_as(var))
 
 
-def test_disagreeing_windows_crossfade_without_a_step():
-    # left windows say 0, right windows say 1: the blend ramps smoothly across the overlap
-    out = stitch((64, 112), 64, 16, lambda r, c: np.full((64, 64), float(c > 0)))
-    row = out[32]
-    assert row[0] == 0 and row[-1] == 1
-    assert (np.diff(row) >= -1e-6).all() and np.abs(np.diff(row)).max() < 0.2
+def test_cell_maps_interpolate_like_f_interpolate_and_crops_agree():
+    torch.manual_seed(1)
+    maps = torch.randn(1, 3, 5, 7, dtype=torch.float64)
+    whole = F.interpolate(maps, scale_factor=4, mode="bilinear", align_corners=False)
+    torch.testing.assert_close(cells_to_elements(maps, 4, (0, 0), (20, 28)), whole)
+    torch.testing.assert_close(cells_to_elements(maps, 4, (6, 9), (8, 12)), whole[..., 6:14, 9:21])
+    torch.testing.assert_close(cells_to_elements(maps, 1, (1, 2), (3, 3)), maps[..., 1:4, 2:5])
+
+
+def test_region_dropout_masks_depend_on_region_position_only():
+    shape = (1, 4, 16, 16)
+    a = region_uniform(7, 2, shape, (0, 0))
+    b = region_uniform(7, 2, shape, (8, 4))  # a window 8 rows down, 4 columns right
+    torch.testing.assert_close(a[..., 8:, 4:], b[..., :8, :12])
+    assert not torch.equal(a, region_uniform(8, 2, shape, (0, 0)))  # another seed
+    assert not torch.equal(a, region_uniform(7, 3, shape, (0, 0)))  # another layer
+    assert 0.45 < float((a >= 0.5).double().mean()) < 0.55

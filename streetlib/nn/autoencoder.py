@@ -37,6 +37,19 @@ class Encoder(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.output(self.res(self.down(self.input(x))))
 
+    def radius_px(self) -> int:
+        """How far, in input pixels, one element of F_s sees (its receptive field's half-width).
+
+        The convs run in registration order; a k x k conv reaches ``k // 2``
+        elements at the resolution it reads, and a stride-s conv makes the
+        next one read elements s times larger.
+        """
+        radius, factor = 0, 1
+        for conv in (m for m in self.modules() if isinstance(m, nn.Conv2d)):
+            radius += conv.kernel_size[0] // 2 * factor
+            factor *= conv.stride[0]
+        return radius
+
 
 class Decoder(nn.Module):
     """F_s (B, feature_channels, S/8, S/8) -> reconstruction (B, C_in, S, S), unbounded."""

@@ -17,6 +17,8 @@ because transposed convs leave a checkerboard pattern that is very visible on
 
 from __future__ import annotations
 
+from typing import Callable
+
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -43,14 +45,20 @@ class ControlledDropout(nn.Module):
         self.p = p
         self.forced = False
         self.generator: torch.Generator | None = None
+        #: optional ``masks(layer, x) -> bool keep mask of x's shape``, used instead of random
+        #: draws (e.g. masks by region position, :mod:`streetlib.stitch`)
+        self.masks: Callable[["ControlledDropout", torch.Tensor], torch.Tensor] | None = None
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         active = (self.training or self.forced) and self.p > 0
         if not active:
             return x
-        if self.generator is None:
+        if self.masks is not None:
+            keep = self.masks(self, x)
+        elif self.generator is None:
             return F.dropout(x, self.p, training=True)
-        keep = torch.rand(x.shape, generator=self.generator, device=x.device) >= self.p
+        else:
+            keep = torch.rand(x.shape, generator=self.generator, device=x.device) >= self.p
         return x * keep.to(x.dtype) / (1.0 - self.p)
 
     def extra_repr(self) -> str:

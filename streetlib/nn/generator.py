@@ -61,7 +61,25 @@ class Generator(nn.Module):
         self.texture_blocks = tuple(f"up{i}" for i in sorted(options.dropout_up_blocks))
 
     def forward(self, f: torch.Tensor) -> torch.Tensor:
-        return self.output(self.up(self.res(self.down(self.input(f)))))
+        return self.head(self.trunk(f))
+
+    def trunk(self, f: torch.Tensor) -> torch.Tensor:
+        """F_s -> the residual blocks' output, (B, max width, S/step, S/step); step = 8 * 2**down_blocks."""
+        return self.res(self.down(self.input(f)))
+
+    def head(self, x: torch.Tensor) -> torch.Tensor:
+        """The trunk's output -> street raster (B, 1, S, S) in [-1, 1]: the upsampling blocks and output layer."""
+        return self.output(self.up(x))
+
+    def head_radius_px(self) -> int:
+        """How far, in output pixels, one output pixel of :meth:`head` sees into its input.
+
+        Upsampling block ``i`` convolves at 1/2**(n_up - 1 - i) of the output
+        resolution, so its k x k conv reaches ``k // 2`` elements of that size.
+        """
+        n_up = len(self.up)
+        radius = sum(block.conv[0].kernel_size[0] // 2 * 2 ** (n_up - 1 - i) for i, block in enumerate(self.up))
+        return radius + self.output[0].kernel_size[0] // 2
 
     def dropout_layers(self) -> dict[str, ControlledDropout]:
         """Block name (``res0``..., ``up0``...) -> its dropout layer."""
