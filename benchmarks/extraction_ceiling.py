@@ -1,0 +1,152 @@
+"""How well can any extraction score on the round-trip tiles? An oracle's intersection F1.
+
+The round trip (``benchmarks/extraction_roundtrip.py``) scores an extracted
+graph against the OSM centre lines. At 5 m/px with 3 px strokes, true
+intersections closer than a stroke apart fuse into one blob of street pixels:
+no extraction can tell them apart. This oracle knows the truth exactly but is
+held to that resolution: it clusters the true intersections (single linkage,
+``--merge-m``, default one stroke, 15 m) and puts one intersection at each
+cluster's centroid. Its F1 against the truth, with the round trip's one-to-one
+matching, is an optimistic ceiling (it ignores the other things a stroke
+hides: dead ends that touch a street, parallel streets that fuse).
+
+It also reports the share of true street length that a stroke holds once
+(:func:`held_once_share`: dual carriageways, slip roads, parallel service
+streets), the part of the length error no extraction recovers, and sorts the
+true intersections the default extraction misses by what is around them.
+
+    .venv/bin/python benchmarks/extraction_ceiling.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections import Counter
+
+import networkx as nx
+import numpy as np
+import shapely
+from scipy.optimize import linear_sum_assignment
+from scipy.spatial import cKDTree
+
+from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles
+from streetlib.evaluate import _match_count, _node_xy
+
+
+def merged_centroids(xy: np.ndarray, merge_m: float) -> np.ndarray:
+    """One point per single-linkage cluster of ``xy`` (pairs closer than ``merge_m`` joined)."""
+    if len(xy) == 0:
+        return xy
+    links = nx.Graph()
+    links.add_nodes_from(range(len(xy)))
+    links.add_edges_from(cKDTree(xy).query_pairs(merge_m))
+    return np.array([xy[list(c)].mean(0) for c in nx.connected_components(links)])
+
+
+def f1(true_xy: np.ndarray, pred_xy: np.ndarray, radius_m: float) -> float:
+    matched = _match_count(true_xy, pred_xy, radius_m)
+    if not len(true_xy) and not len(pred_xy):
+        return 1.0
+    p, r = matched / max(len(pred_xy), 1), matched / max(len(true_xy), 1)
+    return 2 * p * r / (p + r) if p + r else 0.0
+
+
+def held_once_share(G: nx.Graph, stroke_m: float) -> float:
+    """Share of true length that lies within ``stroke_m`` of a longer true street it shares no node with.
+
+    Streets are taken longest first; each gives up the part of it within a
+    stroke of a street already taken (not one it meets at a node): a raster
+    holds two such lines as one stroke, so at least this share of the true
+    length is gone from any extraction.
+    """
+    edges = sorted(((u, v, d["geometry"]) for u, v, d in G.edges(data=True)), key=lambda e: -e[2].length)
+    lines = np.array([g for *_, g in edges], dtype=object)
+    total = float(shapely.length(lines).sum())
+    tree = shapely.STRtree(lines)
+    held = 0.0
+    for i, (u, v, line) in enumerate(edges):
+        near = [j for j in tree.query(line, predicate="dwithin", distance=stroke_m)
+                if j < i and not {u, v} & {edges[j][0], edges[j][1]}]
+        if near:
+            held += float(shapely.intersection(line, shapely.union_all(shapely.buffer(lines[near], stroke_m))).length)
+    return held / total if total else float("nan")
+
+
+MISS_REASONS = (
+    "within 20 m of the tile border",
+    "another true intersection < 15 m away (one blob)",
+    "another true intersection 15-25 m away",
+    "an extracted intersection 20-30 m away",
+    "other",
+)
+
+
+def missed_reasons(tile) -> Counter:
+    """Why the default extraction misses true intersections (one-to-one matching within 20 m)."""
+    from streetlib.extract import extract_graph
+
+    G = extract_graph(tile.image, transform=tile.transform, crs=tile.crs)
+    true_xy, pred_xy = _node_xy(tile.truth, "intersection"), _node_xy(G, "intersection")
+    counts = Counter(matched=0)
+    if not len(true_xy):
+        return counts
+    distance = np.hypot(*(true_xy[:, None, :] - pred_xy[None, :, :]).transpose(2, 0, 1)) if len(pred_xy) else None
+    matched = set()
+    if distance is not None:
+        cost = np.where(distance <= 20.0, distance, 1e9)
+        rows, cols = linear_sum_assignment(cost)
+        matched = set(rows[cost[rows, cols] <= 20.0])
+    nearest_true = cKDTree(true_xy).query(true_xy, k=2)[0][:, 1] if len(true_xy) > 1 else np.full(len(true_xy), np.inf)
+    minx, miny, maxx, maxy = tile.bounds
+    for i, (x, y) in enumerate(true_xy):
+        if i in matched:
+            counts["matched"] += 1
+        elif min(x - minx, maxx - x, y - miny, maxy - y) < 20.0:
+            counts[MISS_REASONS[0]] += 1
+        elif nearest_true[i] < 15.0:
+            counts[MISS_REASONS[1]] += 1
+        elif nearest_true[i] < 25.0:
+            counts[MISS_REASONS[2]] += 1
+        elif distance is not None and distance[i].min() < 30.0:
+            counts[MISS_REASONS[3]] += 1
+        else:
+            counts[MISS_REASONS[4]] += 1
+    return counts
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="three shared cities, two tiles each")
+    parser.add_argument("--merge-m", type=float, default=15.0, help="merge true intersections closer than this")
+    parser.add_argument("--max-per-city", type=int, default=6)
+    args = parser.parse_args(argv)
+    tiles = []
+    for area, path, px in SAMPLE_AREAS:
+        tiles += area_tiles(area, path, px, max_tiles=4, min_length_km=3.0)
+    if SHARED.is_dir():
+        for area, rel in SHARED_AREAS[: 3 if args.quick else None]:
+            if (SHARED / rel).is_file():
+                tiles += area_tiles(area, str(SHARED / rel), 512, max_tiles=2 if args.quick else args.max_per_city,
+                                    min_length_km=20.0)
+    rows, reasons = [], Counter()
+    for tile in tiles:
+        reasons += missed_reasons(tile)
+        true_xy = _node_xy(tile.truth, "intersection")
+        oracle = merged_centroids(true_xy, args.merge_m)
+        rows.append((f1(true_xy, oracle, 10.0), f1(true_xy, oracle, 20.0), held_once_share(tile.truth, 15.0)))
+    f10, f20, hidden = np.array(rows).T
+    print(f"{len(tiles)} tiles; oracle merging true intersections closer than {args.merge_m:g} m: "
+          f"intersection F1@10 m {f10.mean():.3f}, F1@20 m {f20.mean():.3f} (means over tiles); "
+          f"true length a stroke holds once (within 15 m of a longer true street it does not meet): "
+          f"{hidden.mean():.1%} (mean over tiles)")
+    total = sum(reasons.values())
+    print(f"\ntrue intersections the default extraction matches within 20 m, and why it misses the others "
+          f"({total} true intersections, all tiles):")
+    for reason in ("matched", *MISS_REASONS):
+        print(f"- {reason}: {reasons[reason] / total:.1%}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
