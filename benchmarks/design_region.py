@@ -16,6 +16,8 @@ tiles that agree with one pass, :mod:`streetlib.stitch`; scored on bands
 the naive baseline it replaced (windows of the model's tile size overlapping
 by a quarter, each generated on its own with its own dropout masks and
 instance-norm statistics, crossfaded; scored on its overlap bands).
+``--figure PATH`` draws real streets, ours and the baseline side by side over
+land use (our tile borders red, the baseline's overlap bands blue).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from streetlib.design import CONDITION_BANDS, layout_graph, region_conditions, s
 from streetlib.extract import extract_graph
 from streetlib.metrics import MetricWarning, largest_component_length_share
 from streetlib.nn.autoencoder import SCALE
+from streetlib.plot import save_figure, streets_over_land_use
 from streetlib.stitch import window_origins
 from streetlib.synthesize import load_synthesizer
 
@@ -107,6 +110,7 @@ def main() -> None:
     parser.add_argument("--core", type=int, help="our tile core in px (default: the model's tile size)")
     parser.add_argument("--band", type=int, help="seam band width in px (default: the baseline's overlap)")
     parser.add_argument("--dropout", type=float, default=None, help="default: the rate G was trained with")
+    parser.add_argument("--figure", help="save real / ours / crossfade (layout 0) over land use here (PNG + PDF)")
     args = parser.parse_args()
     warnings.simplefilter("ignore", MetricWarning)
     warnings.simplefilter("ignore", UserWarning)
@@ -134,6 +138,7 @@ def main() -> None:
     print("| method | layout | synth s | extract+repair s | street px | LCC extracted | LCC repaired "
           "| seam score extracted | seam score repaired |")
     print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    first = {}
     for method in ("ours", "crossfade"):
         for k in range(args.n):
             t0 = time.perf_counter()
@@ -142,6 +147,7 @@ def main() -> None:
             else:
                 raster = crossfaded_windows(synth, conditions, rate=rate, seed=k, window_px=window, overlap_px=overlap)
             t1 = time.perf_counter()
+            first.setdefault(method, raster)
             G, info = layout_graph(raster, conditions)
             t2 = time.perf_counter()
             unrepaired = extract_graph(raster, transform=conditions.transform, crs=conditions.crs)
@@ -151,6 +157,30 @@ def main() -> None:
                   f"{seam_score(unrepaired, conditions.transform, *bands):.2f} | "
                   f"{seam_score(G, conditions.transform, *bands):.2f} |", flush=True)
     print(f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    if args.figure:
+        save_figure(seam_figure(conditions, first, core, window, overlap), args.figure)
+
+
+def seam_figure(conditions, rasters: dict, core_px: int, window_px: int, overlap_px: int):
+    """Real streets, ours and the crossfade over land use, with each method's tile borders drawn."""
+    import matplotlib.pyplot as plt
+
+    panels = [("real streets", conditions.streets, [], []), ("ours: tiles that agree", rasters["ours"],
+              list(range(core_px, max(conditions.shape), core_px)), []),
+              ("baseline: crossfaded windows", rasters["crossfade"], [],
+               window_origins(max(conditions.shape), window_px, overlap_px)[1:])]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 5.4), constrained_layout=True)
+    for ax, (title, raster, borders, overlaps) in zip(axes, panels):
+        ax.imshow(streets_over_land_use(raster, conditions.landuse), interpolation="nearest")
+        for b in borders:
+            ax.axhline(b, color="tab:red", lw=0.6, alpha=0.6)
+            ax.axvline(b, color="tab:red", lw=0.6, alpha=0.6)
+        for o in overlaps:
+            for edge in (o, o + overlap_px):
+                ax.axhline(edge, color="tab:blue", lw=0.4, alpha=0.4)
+                ax.axvline(edge, color="tab:blue", lw=0.4, alpha=0.4)
+        ax.set(title=title, xticks=[], yticks=[], xlim=(0, conditions.shape[1]), ylim=(conditions.shape[0], 0))
+    return fig
 
 
 if __name__ == "__main__":
