@@ -190,8 +190,10 @@ def synthesize_region(
     if core_px < step:
         raise StreetlibError(f"core_px must be at least the model's step of {step} px, got {core_px}")
     rows, cols = conditions.shape
-    # pad to whole steps; reflect keeps the conditions plausible at the rim
-    height, width = math.ceil(rows / step) * step, math.ceil(cols / step) * step
+    # pad to whole steps and at least one tile (G's reflect padding needs a few elements at
+    # 1/step); reflect keeps the conditions plausible at the rim
+    tile = synth.profile.tile_size_px
+    height, width = max(tile, math.ceil(rows / step) * step), max(tile, math.ceil(cols / step) * step)
     pad = ((0, height - rows), (0, width - cols))
     mode = "reflect" if rows > height - rows and cols > width - cols else "edge"
     bands = {b: np.pad(getattr(conditions, b), pad, mode=mode) for b in CONDITION_BANDS}

@@ -147,6 +147,14 @@ def test_a_real_generator_tile_by_tile_equals_one_pass(real_region, norm, dropou
     assert one_pass.std() > 0
 
 
+def test_regions_smaller_than_a_tile_or_off_the_step_come_back_on_their_grid(real_region):
+    synth = _random_synth(64)
+    for rows, cols in [(10, 10), (40, 100), (70, 65)]:
+        region = dataclasses.replace(real_region, **{b: getattr(real_region, b)[:rows, :cols] for b in ("landuse", "population", "elevation")})
+        out = synthesize_region(synth, region, n=2, dropout=0.5, progress=False)
+        assert out.shape == (2, rows, cols) and out.dtype == np.uint8
+
+
 def test_a_tile_sized_region_is_the_plain_forward(real_region):
     # local statistics over a tile-sized region are the tile's instance-norm statistics
     synth = _random_synth(128)
