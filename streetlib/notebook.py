@@ -31,7 +31,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from streetlib.plot import plot_reconstructions  # noqa: F401  (re-exported for the notebooks; the figure lives in plot)
+from streetlib.plot import plot_extraction_steps, plot_reconstructions  # noqa: F401  (re-exported for the notebooks)
 
 __all__ = [
     "KERNEL",
@@ -205,106 +205,6 @@ def plot_sample_rows(rows: Sequence[Mapping[str, Any]], *, max_samples: int = 5,
     codes = __import__("numpy").concatenate([r["landuse"].ravel() for r in rows])
     fig.legend(handles=land_use_legend_handles(codes), loc="lower center", ncol=6, fontsize=7, frameon=False)
     fig.tight_layout(rect=(0, 0.06 if len(rows) < 3 else 0.03, 1, 1))
-    return fig
-
-
-def _pixel_segments(rc_a, rc_b):
-    import numpy as np
-
-    # (row, col) pairs -> segments in image coordinates (x = col, y = row)
-    return np.stack([np.asarray(rc_a)[:, ::-1], np.asarray(rc_b)[:, ::-1]], axis=1)
-
-
-def _street_edge_paths(edges) -> list:
-    return [edges.coords[edges.ptr[i]:edges.ptr[i + 1]][:, ::-1] for i in range(len(edges.u))]
-
-
-def plot_extraction_steps(steps, *, image=None, landuse=None, title: str = ""):
-    """The paper's extraction figure, (a)-(f), from :func:`streetlib.extract.extract_steps`.
-
-    Panels: the input image (over land use when given), (a) the skeleton, (b) the
-    vertex pixels of the paper's three rules (red) on it, (c) the graph G_s that
-    joins adjacent vertices, (d) G_s after dropping the longest edge of every corner
-    triangle, (e) after removing redundant vertices and merging their edges (pixel
-    paths), (f) the final georeferenced graph (drawn in pixel coordinates of the tile).
-    """
-    import matplotlib.pyplot as plt
-    import numpy as np
-    from matplotlib.collections import LineCollection
-
-    from streetlib.plot import streets_over_land_use
-
-    sk = steps.skeleton
-    rows, cols = sk.shape
-    panels = 7 if image is not None else 6
-    ncols = 4 if panels == 7 else 3
-    fig, axes = plt.subplots(2, ncols, figsize=(3.2 * ncols, 6.6), squeeze=False)
-    axes = list(axes.ravel())
-    for ax in axes:
-        ax.set_xticks([])
-        ax.set_yticks([])
-    if panels == 7:
-        ax = axes.pop(0)
-        shown = streets_over_land_use(image, landuse) if landuse is not None else image
-        ax.imshow(shown, cmap=None if landuse is not None else "gray", interpolation="nearest")
-        ax.set_title("input street image", fontsize=9)
-    for ax in axes[6:]:
-        ax.set_axis_off()
-    background = np.where(sk, 0.0, 1.0)  # the paper draws streets black on white
-
-    def base(ax, label, faint=False):
-        ax.imshow(np.where(sk, 0.75, 1.0) if faint else background, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
-        ax.set_title(label, fontsize=9)
-        ax.set_xlim(-0.5, cols - 0.5)
-        ax.set_ylim(rows - 0.5, -0.5)
-
-    def vertex_graph(ax, pg, label):
-        base(ax, label, faint=True)
-        g = pg.vertex_graph()
-        if len(g.u):
-            ax.add_collection(LineCollection(_pixel_segments(g.node_rc[g.u], g.node_rc[g.v]), colors="k", linewidths=0.8))
-        ax.plot(g.node_rc[:, 1], g.node_rc[:, 0], ".", color="tab:red", markersize=2)
-        return g
-
-    base(axes[0], f"(a) skeleton: {int(sk.sum())} px")
-    pg = steps.pixel_graph
-    base(axes[1], f"(b) vertices: {int(pg.vertex.sum())}")
-    vx = pg.rc[pg.vertex]
-    axes[1].plot(vx[:, 1], vx[:, 0], ".", color="tab:red", markersize=2)
-    g = vertex_graph(axes[2], pg, "")
-    axes[2].set_title(f"(c) G_s: {len(g.u)} edges", fontsize=9)
-    g = vertex_graph(axes[3], steps.triangles_removed, "")
-    axes[3].set_title(f"(d) corner triangles removed: {len(g.u)} edges", fontsize=9)
-    merged = steps.merged
-    base(axes[4], "", faint=True)
-    if hasattr(merged, "coords"):
-        paths, nodes = _street_edge_paths(merged), merged.node_rc
-    else:  # a pixel-unit MultiGraph
-        paths = [np.asarray(d["pts"])[:, ::-1] for *_, d in merged.edges(data=True)]
-        nodes = np.array([d["rc"] for _, d in merged.nodes(data=True)]).reshape(-1, 2)
-    if paths:
-        axes[4].add_collection(LineCollection(paths, colors="k", linewidths=0.8))
-    axes[4].plot(nodes[:, 1], nodes[:, 0], ".", color="tab:red", markersize=3)
-    axes[4].set_title(f"(e) redundant vertices merged: {len(nodes)} vertices", fontsize=9)
-    G = steps.graph
-    inverse = ~steps.transform
-    base(axes[5], "", faint=True)
-    lines = []
-    for *_, d in G.edges(data=True):
-        xy = np.asarray(d["geometry"].coords)
-        col, row = inverse * (xy[:, 0], xy[:, 1])
-        lines.append(np.stack([np.asarray(col) - 0.5, np.asarray(row) - 0.5], axis=1))
-    if lines:
-        axes[5].add_collection(LineCollection(lines, colors="k", linewidths=1.0))
-    if G.number_of_nodes():
-        xs = np.array([d["x"] for _, d in G.nodes(data=True)])
-        ys = np.array([d["y"] for _, d in G.nodes(data=True)])
-        col, row = inverse * (xs, ys)
-        axes[5].plot(np.asarray(col) - 0.5, np.asarray(row) - 0.5, "o", color="tab:red", markersize=2.5)
-    axes[5].set_title(f"(f) street graph: {G.number_of_nodes()} vertices, {G.number_of_edges()} edges", fontsize=9)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
     return fig
 
 

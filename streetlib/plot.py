@@ -219,19 +219,30 @@ def plot_design(raster: np.ndarray, G, landuse: np.ndarray, transform, *, title:
     return fig
 
 
-def plot_extraction_steps(steps, *, window: tuple[int, int, int, int] | None = None) -> Figure:
+def plot_extraction_steps(
+    steps,
+    *,
+    image: np.ndarray | None = None,
+    landuse: np.ndarray | None = None,
+    window: tuple[int, int, int, int] | None = None,
+    title: str = "",
+) -> Figure:
     """The paper's extraction figure, panels (a)-(f), from :func:`streetlib.extract.extract_steps`.
 
     (a) the skeleton (streets black); (b) the paper's vertices in red; (c) the
     graph G_s joining adjacent vertices; (d) G_s after the corner triangles'
     longest edges are dropped; (e) the vertices left once redundant ones are
     merged away (and, for the default method, spurs pruned and junctions
-    consolidated); (f) the final street graph, nodes coloured by degree.
+    consolidated); (f) the final street graph, nodes coloured by degree
+    (dead ends blue, intersections red). Titles give the counts.
 
     Parameters
     ----------
     steps : streetlib.extract.ExtractionSteps
+    image : uint8 (H, W), optional: the input street image, drawn first (over
+        land-use colours when ``landuse``, uint8 codes on the same grid, is given)
     window : (row0, row1, col0, col1) in pixels, optional: zoom on that part
+    title : figure title
 
     Returns
     -------
@@ -241,8 +252,14 @@ def plot_extraction_steps(steps, *, window: tuple[int, int, int, int] | None = N
 
     rows, cols = steps.skeleton.shape
     r0, r1, c0, c1 = window if window is not None else (0, rows, 0, cols)
-    fig, axes = plt.subplots(2, 3, figsize=(12, 8.4), constrained_layout=True)
-    axes = axes.ravel()
+    ncols = 3 if image is None else 4
+    fig, axes = plt.subplots(2, ncols, figsize=(4 * ncols, 8.4), constrained_layout=True)
+    axes = list(axes.ravel())
+    if image is not None:
+        axes[-1].set_axis_off()
+        ax = axes.pop(0)
+        shown = streets_over_land_use(image, landuse) if landuse is not None else image
+        ax.imshow(shown, cmap=None if landuse is not None else "gray", interpolation="nearest")
 
     def base(ax, title, image=None):
         if image is not None:
@@ -258,23 +275,25 @@ def plot_extraction_steps(steps, *, window: tuple[int, int, int, int] | None = N
         segments = [coords[ptr[k]:ptr[k + 1]][:, ::-1] for k in range(len(ptr) - 1)]
         ax.add_collection(LineCollection(segments, colors=color, linewidths=lw))
 
+    if image is not None:
+        base(fig.axes[0], "input street image")
     skeleton = steps.skeleton
-    base(axes[0], "(a) skeleton", skeleton)
+    base(axes[0], f"(a) skeleton: {int(skeleton.sum())} px", skeleton)
     pg = steps.pixel_graph
-    base(axes[1], "(b) vertices (red)", skeleton)
+    base(axes[1], f"(b) vertices (red): {int(pg.vertex.sum())}", skeleton)
     vertices = pg.rc[pg.vertex]
     axes[1].plot(vertices[:, 1], vertices[:, 0], "s", color="red", ms=2, mew=0)
-    for ax, graph, title in ((axes[2], pg, "(c) graph $G_s$"), (axes[3], steps.triangles_removed, "(d) corner triangles removed")):
-        base(ax, title)
+    for ax, graph, name in ((axes[2], pg, "(c) graph $G_s$"), (axes[3], steps.triangles_removed, "(d) corner triangles removed")):
         gs = graph.vertex_graph()
+        base(ax, f"{name}: {len(gs.u)} edges")
         polylines(ax, gs.coords, gs.ptr, "black", 0.8)
         ax.plot(gs.node_rc[:, 1], gs.node_rc[:, 0], "o", color="red", ms=1.5, mew=0)
     merged = steps.merged
-    base(axes[4], "(e) redundant vertices removed")
+    base(axes[4], f"(e) redundant vertices removed: {len(merged.node_rc)} vertices")
     polylines(axes[4], merged.coords, merged.ptr, "black", 0.8)
     axes[4].plot(merged.node_rc[:, 1], merged.node_rc[:, 0], "o", color="red", ms=2.5, mew=0)
-    base(axes[5], f"(f) street graph ({steps.method})")
     G = steps.graph
+    base(axes[5], f"(f) street graph ({steps.method}): {G.number_of_nodes()} vertices, {G.number_of_edges()} edges")
     inverse = ~steps.transform
     segments = []
     for _, _, data in G.edges(data=True):
@@ -288,6 +307,8 @@ def plot_extraction_steps(steps, *, window: tuple[int, int, int, int] | None = N
         degree = np.array([d for _, d in G.degree()])
         colours = np.where(degree == 1, "tab:blue", np.where(degree >= 3, "red", "grey"))
         axes[5].scatter(np.asarray(col) - 0.5, np.asarray(row) - 0.5, c=colours, s=8, zorder=3)
+    if title:
+        fig.suptitle(title, fontsize=11)
     return fig
 
 
