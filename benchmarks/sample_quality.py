@@ -100,6 +100,35 @@ def adherence_table(rows: dict[str, list[dict]]) -> list[str]:
     return lines
 
 
+def paired_table(rows: dict[str, list[dict]], samples: int, metrics) -> tuple[list[str], int]:
+    """Markdown rows of the per-tile error of each set, and on how many metrics synthesized beats both nulls.
+
+    Per-tile error of a set on a metric: the median over held-out tiles of
+    |metric(the set's layout for tile i) - metric(real tile i)|, divided by the
+    real standard deviation (a synthesized tile's error is the mean over its
+    samples). Distribution distances cannot tell a model that follows each
+    tile's conditions from one that draws the right mix at random; this can:
+    the nulls do not see the conditions.
+    """
+    import pandas as pd
+
+    real = pd.DataFrame(rows["real"])
+    lines = ["| metric (per-tile error / σ, median) | " + " | ".join(SETS) + " |",
+             "| --- | " + " | ".join("---:" for _ in SETS) + " |"]
+    beaten = 0
+    for metric in metrics:
+        truth, sigma = real[metric].to_numpy(float), float(real[metric].std())
+        errors = {}
+        for name in SETS:
+            values = pd.DataFrame(rows[name])[metric].to_numpy(float)
+            per_tile = values.reshape(len(truth), -1) if name == "synthesized" else values[:, None]
+            errors[name] = float(np.nanmedian(np.nanmean(np.abs(per_tile - truth[:, None]), axis=1)) / sigma)
+        s, g, r = (errors[name] for name in SETS)
+        beaten += s < g and s < r
+        lines.append(f"| {metric} | " + " | ".join(f"{errors[name]:.3f}" for name in SETS) + " |")
+    return lines, beaten
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--checkpoint", required=True, help="cGAN checkpoint (runs/NAME/cgan/last.pt)")
@@ -177,6 +206,10 @@ def main(argv=None) -> int:
               f"{s['ks_statistic']:.3f} | {g['ks_statistic']:.3f} | {r['ks_statistic']:.3f} |")
     print(f"\nsynthesized closer than both nulls: {beats['wasserstein_normalised']}/5 metrics on W1/σ, "
           f"{beats['ks_statistic']}/5 on KS")
+    paired, paired_beats = paired_table(rows, args.samples, PAPER_METRICS)
+    print("\nper tile: each layout against the real layout of the same held-out tile\n")
+    print("\n".join(paired))
+    print(f"\nsynthesized closer than both nulls per tile: {paired_beats}/5 metrics")
     print("\nadherence to the held-out tile's own conditions (streetlib.adherence; the nulls' streets ignore them)\n")
     print("\n".join(adherence_table(rows)))
 
@@ -201,7 +234,7 @@ def main(argv=None) -> int:
         (out / "summary.json").write_text(json.dumps({
             "checkpoint": str(args.checkpoint), "data": str(data), "split": args.split, "tiles": len(held_out),
             "samples_per_tile": args.samples, "dropout": args.dropout, "where": args.where,
-            "grid_spacing_px": spacing, "beats_both_nulls": beats,
+            "grid_spacing_px": spacing, "beats_both_nulls": beats, "beats_both_nulls_per_tile": paired_beats,
             "diversity": {w: {str(k): v for k, v in d.items()} for w, d in spread.items()},
             "rows": rows,
         }, indent=1, default=float) + "\n")
