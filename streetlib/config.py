@@ -167,14 +167,18 @@ class Split:
 
     ``method: blocks`` sends whole square blocks (side ``block_size_m``,
     default four tile extents) to test; ``method: strips`` sends one end of
-    each area to test, for areas only a few tiles across. Train tiles that
-    overlap a test tile are set aside as ``buffer``, so no ground leaks across.
+    each area to test, for areas only a few tiles across; ``method: areas``
+    sends every tile of the areas named in ``test_areas`` to test (a held-out
+    city: nothing of it is seen in training), ``test_fraction`` unused. Train
+    tiles that overlap a test tile are set aside as ``buffer``, so no ground
+    leaks across.
     """
 
     test_fraction: float = 0.3
-    method: Literal["blocks", "strips"] = "blocks"
+    method: Literal["blocks", "strips", "areas"] = "blocks"
     block_size_m: float | None = None
     seed: int = 0
+    test_areas: tuple[str, ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -238,6 +242,13 @@ class Recipe:
         names = [area.name for area in self.areas]
         if len(set(names)) != len(names):
             raise StreetlibError(f"area names must be unique, got {names}")
+        if self.split.method == "areas":
+            unknown = sorted(set(self.split.test_areas) - set(names))
+            if not self.split.test_areas or unknown or set(self.split.test_areas) == set(names):
+                raise StreetlibError(
+                    f"split method 'areas' needs test_areas naming some but not all of the areas {names}; "
+                    f"got {list(self.split.test_areas)}"
+                )
 
     @property
     def tile_extent_m(self) -> float:

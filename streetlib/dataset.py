@@ -166,6 +166,7 @@ def build_dataset(
         block_size_m=recipe.split.block_size_m or 4 * recipe.tile_extent_m,
         method=recipe.split.method,
         seed=recipe.split.seed,
+        test_areas=recipe.split.test_areas,
     )
     for record, split in zip(records, splits):
         record["split"] = split
@@ -432,6 +433,7 @@ def spatial_split(
     block_size_m: float,
     method: str = "blocks",
     seed: int = 0,
+    test_areas: Sequence[str] = (),
 ) -> list[str]:
     """Assign tiles to ``train``, ``test`` or ``buffer``, blocked in space.
 
@@ -445,6 +447,9 @@ def spatial_split(
     area's tile positions. For areas only a few tiles across, where blocks
     would leave almost nothing after the buffer rule, one straight border
     loses the fewest tiles.
+
+    ``method="areas"``: every tile of the areas in ``test_areas`` is test, the
+    rest train (held-out cities; ``test_fraction`` and ``seed`` unused).
 
     Either way a train tile that overlaps a test tile becomes ``buffer`` (used
     by neither), so no pixel of ground is seen by both splits; tiles that
@@ -465,8 +470,10 @@ def spatial_split(
         test = _block_test_set(boxes, areas, test_fraction, block_size_m, rng)
     elif method == "strips":
         test = _strip_test_set(boxes, areas, test_fraction, rng)
+    elif method == "areas":
+        test = {i for i, area in enumerate(areas) if area in set(test_areas)}
     else:
-        raise StreetlibError(f"split method must be 'blocks' or 'strips', got {method!r}")
+        raise StreetlibError(f"split method must be 'blocks', 'strips' or 'areas', got {method!r}")
     splits = ["test" if i in test else "train" for i in range(len(boxes))]
     for i in range(len(boxes)):
         if splits[i] == "train" and any(

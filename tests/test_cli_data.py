@@ -45,3 +45,19 @@ def test_help_lists_the_commands(capsys):
     with pytest.raises(SystemExit):
         main(["--help"])
     assert "data" in capsys.readouterr().out
+
+
+def test_build_can_hold_out_whole_areas(tmp_path, tiny_osm_xml, capsys):
+    import json
+
+    recipe = tmp_path / "r.yaml"
+    recipe.write_text("name: tiny\ntile_size_px: 64\nareas: [{name: a, osm: tiny.osm}, {name: b, osm: tiny.osm}]\n")
+    out = tmp_path / "ds"
+    assert main(["data", "build", str(recipe), "--out", str(out), "--quiet", "--hold-out", "b"]) == 0
+    tiles = json.loads((out / "manifest.json").read_text())["tiles"]
+    assert {t["split"] for t in tiles if t["area"] == "b"} == {"test"}
+    assert {t["split"] for t in tiles if t["area"] == "a"} == {"train"}
+    capsys.readouterr()
+    assert main(["data", "build", str(recipe), "--out", str(tmp_path / "x"), "--quiet", "--hold-out", "c"]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and "--hold-out" in error[0] and "test_areas" in error[0]

@@ -85,6 +85,13 @@ def test_split_methods_on_a_grid_of_overlapping_tiles(method):
     assert method == "strips" or other_seed != splits
 
 
+def test_area_split_holds_out_whole_areas():
+    bounds = [(x, 0.0, x + 100.0, 100.0) for x in range(0, 1000, 50)] * 3
+    areas = ["a"] * 20 + ["b"] * 20 + ["c"] * 20
+    splits = spatial_split(bounds, areas, block_size_m=300.0, method="areas", test_areas=["b"])
+    assert splits == ["train"] * 20 + ["test"] * 20 + ["train"] * 20  # other areas' tiles overlap, no buffer
+
+
 def test_interrupted_build_leaves_no_manifest(tmp_path, monkeypatch, tiny_osm_xml):
     import streetlib.dataset as dataset
 

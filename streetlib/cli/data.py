@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import warnings
 from pathlib import Path
+
+from streetlib.errors import StreetlibError
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -22,6 +25,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     build.add_argument(
         "--scheduler", default=None, metavar="ADDRESS",
         help="run the tiles on this Dask distributed scheduler instead (e.g. tcp://host:8786; needs streetlib[dask])",
+    )
+    build.add_argument(
+        "--hold-out", default=None, metavar="AREA[,AREA]",
+        help="test on these whole areas and train on the others (split method 'areas'), instead of the recipe's split",
     )
     _add_source_options(build)
     build.set_defaults(func=run_build)
@@ -68,6 +75,13 @@ def run_build(args: argparse.Namespace) -> int:
     from streetlib.dataset import build_dataset
 
     recipe = load_recipe(args.recipe)
+    if args.hold_out:
+        held_out = tuple(name.strip() for name in args.hold_out.split(",") if name.strip())
+        split = dataclasses.replace(recipe.split, method="areas", test_areas=held_out)
+        try:
+            recipe = dataclasses.replace(recipe, split=split)
+        except StreetlibError as error:
+            raise StreetlibError(f"--hold-out: {error}") from None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UserWarning)
         manifest = build_dataset(
