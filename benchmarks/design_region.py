@@ -31,10 +31,9 @@ import numpy as np
 import torch
 
 from streetlib.config import load_recipe
-from streetlib.design import CONDITION_BANDS, layout_graph, region_conditions, synthesize_region
+from streetlib.design import encode_region, layout_graph, region_conditions, synthesize_region
 from streetlib.extract import extract_graph
 from streetlib.metrics import MetricWarning, largest_component_length_share
-from streetlib.nn.autoencoder import SCALE
 from streetlib.plot import save_figure, streets_over_land_use
 from streetlib.stitch import window_origins
 from streetlib.synthesize import load_synthesizer
@@ -82,12 +81,9 @@ def crossfade_weights(window_px: int, overlap_px: int) -> np.ndarray:
 
 def crossfaded_windows(synth, conditions, *, rate: float, seed: int, window_px: int, overlap_px: int) -> np.ndarray:
     """The baseline: each window generated alone (own masks, own statistics), outputs crossfaded."""
-    step = SCALE * 2**synth.profile.generator.down_blocks
     rows, cols = conditions.shape
-    height, width = max(window_px, -(-rows // step) * step), max(window_px, -(-cols // step) * step)
-    bands = {b: np.pad(getattr(conditions, b), ((0, height - rows), (0, width - cols)), mode="reflect")
-             for b in CONDITION_BANDS}
-    encoded = synth.encode({**bands, "resolution_m": conditions.resolution_m})
+    encoded = encode_region(synth, conditions)
+    height, width = encoded.shape[1:]
     weights = crossfade_weights(window_px, overlap_px)
     total, weight_sum = np.zeros((height, width)), np.zeros((height, width))
     for r in window_origins(height, window_px, overlap_px):
@@ -121,7 +117,7 @@ def main() -> None:
     synth = load_synthesizer(args.checkpoint)
     rate = synth.dropout_rate(args.dropout)
     window = synth.profile.tile_size_px
-    step = SCALE * 2**synth.profile.generator.down_blocks
+    step = synth.step_px
     overlap = max(step, (window // 4) // step * step)
     core, band = args.core or window, args.band or overlap
     rows, cols = conditions.shape

@@ -153,6 +153,23 @@ def load_conditions(directory: str | Path) -> RegionConditions:
 # --------------------------------------------------------------------------- synthesis
 
 
+def encode_region(synth, conditions: RegionConditions):
+    """The region's conditions encoded for ``synth``: float32 tensor (C, H', W') on its device.
+
+    Padded at the bottom and right to whole model steps and at least one tile
+    (G's reflect padding needs a few elements at its coarsest layer); reflect
+    padding keeps the conditions plausible at the rim. Crop outputs back to
+    ``conditions.shape``.
+    """
+    step, tile = synth.step_px, synth.profile.tile_size_px
+    rows, cols = conditions.shape
+    height, width = max(tile, math.ceil(rows / step) * step), max(tile, math.ceil(cols / step) * step)
+    pad = ((0, height - rows), (0, width - cols))
+    mode = "reflect" if rows > height - rows and cols > width - cols else "edge"
+    bands = {b: np.pad(getattr(conditions, b), pad, mode=mode) for b in CONDITION_BANDS}
+    return synth.encode({**bands, "resolution_m": conditions.resolution_m}).to(synth.device)
+
+
 def synthesize_region(
     synth,
     conditions: RegionConditions,
@@ -184,20 +201,13 @@ def synthesize_region(
     from streetlib.nn.autoencoder import SCALE
     from streetlib.stitch import generate_region
 
-    step = SCALE * 2**synth.profile.generator.down_blocks
+    step = synth.step_px
     rate = synth.dropout_rate(dropout)
     core_px = core_px // step * step
     if core_px < step:
         raise StreetlibError(f"core_px must be at least the model's step of {step} px, got {core_px}")
     rows, cols = conditions.shape
-    # pad to whole steps and at least one tile (G's reflect padding needs a few elements at
-    # 1/step); reflect keeps the conditions plausible at the rim
-    tile = synth.profile.tile_size_px
-    height, width = max(tile, math.ceil(rows / step) * step), max(tile, math.ceil(cols / step) * step)
-    pad = ((0, height - rows), (0, width - cols))
-    mode = "reflect" if rows > height - rows and cols > width - cols else "edge"
-    bands = {b: np.pad(getattr(conditions, b), pad, mode=mode) for b in CONDITION_BANDS}
-    encoded = synth.encode({**bands, "resolution_m": conditions.resolution_m}).to(synth.device)
+    encoded = encode_region(synth, conditions)
     out = np.zeros((n, rows, cols), dtype=np.uint8)
     for k in range(n):
         raster = generate_region(

@@ -74,10 +74,15 @@ class Synthesizer:
                 f"conditions must encode to ({self.profile.encoding.channels}, H, W) for {self.checkpoint}, "
                 f"got {tuple(x.shape)}"
             )
-        step = SCALE * 2**self.profile.generator.down_blocks
+        step = self.step_px
         if x.shape[1] % step or x.shape[2] % step:
             raise StreetlibError(f"conditions are {x.shape[1]} x {x.shape[2]} px; H and W must be multiples of {step}")
         return x
+
+    @property
+    def step_px(self) -> int:
+        """Pixels per element of G's coarsest layer (8 * 2**down_blocks): condition rasters are multiples of it."""
+        return SCALE * 2**self.profile.generator.down_blocks
 
     def dropout_rate(self, dropout: float | None) -> float:
         """``dropout``, or for ``None`` the rate G was trained with (``generator.train_dropout``)."""

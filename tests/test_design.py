@@ -64,10 +64,6 @@ class _CopyStreets(nn.Module):
 class _Profile:
     tile_size_px: int
 
-    @dataclasses.dataclass
-    class generator:  # noqa: N801 (mirrors Profile.generator)
-        down_blocks: int = 0
-
 
 class _CopySynth:
     """Fully convolutional and deterministic, like the real synthesizer at dropout 0."""
@@ -77,6 +73,8 @@ class _CopySynth:
         self.encoder = _CopyEncoder()
         self.generator = _CopyStreets()
         self.device = torch.device("cpu")
+
+    step_px = 8  # F_s's scale, no down blocks
 
     def dropout_rate(self, dropout):
         return 0.0 if dropout is None else dropout
