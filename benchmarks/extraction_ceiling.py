@@ -27,11 +27,10 @@ from collections import Counter
 import networkx as nx
 import numpy as np
 import shapely
-from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
 from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles
-from streetlib.evaluate import _match_count, _node_xy
+from streetlib.evaluate import match_points, node_xy, point_scores
 
 
 def merged_centroids(xy: np.ndarray, merge_m: float) -> np.ndarray:
@@ -42,14 +41,6 @@ def merged_centroids(xy: np.ndarray, merge_m: float) -> np.ndarray:
     links.add_nodes_from(range(len(xy)))
     links.add_edges_from(cKDTree(xy).query_pairs(merge_m))
     return np.array([xy[list(c)].mean(0) for c in nx.connected_components(links)])
-
-
-def f1(true_xy: np.ndarray, pred_xy: np.ndarray, radius_m: float) -> float:
-    matched = _match_count(true_xy, pred_xy, radius_m)
-    if not len(true_xy) and not len(pred_xy):
-        return 1.0
-    p, r = matched / max(len(pred_xy), 1), matched / max(len(true_xy), 1)
-    return 2 * p * r / (p + r) if p + r else 0.0
 
 
 def held_once_share(G: nx.Graph, stroke_m: float) -> float:
@@ -87,16 +78,12 @@ def missed_reasons(tile) -> Counter:
     from streetlib.extract import extract_graph
 
     G = extract_graph(tile.image, transform=tile.transform, crs=tile.crs)
-    true_xy, pred_xy = _node_xy(tile.truth, "intersection"), _node_xy(G, "intersection")
+    true_xy, pred_xy = node_xy(tile.truth, "intersection"), node_xy(G, "intersection")
     counts = Counter(matched=0)
     if not len(true_xy):
         return counts
-    distance = np.hypot(*(true_xy[:, None, :] - pred_xy[None, :, :]).transpose(2, 0, 1)) if len(pred_xy) else None
-    matched = set()
-    if distance is not None:
-        cost = np.where(distance <= 20.0, distance, 1e9)
-        rows, cols = linear_sum_assignment(cost)
-        matched = set(rows[cost[rows, cols] <= 20.0])
+    matched = set(match_points(true_xy, pred_xy, 20.0)[0])
+    nearest_pred = cKDTree(pred_xy).query(true_xy)[0] if len(pred_xy) else np.full(len(true_xy), np.inf)
     nearest_true = cKDTree(true_xy).query(true_xy, k=2)[0][:, 1] if len(true_xy) > 1 else np.full(len(true_xy), np.inf)
     minx, miny, maxx, maxy = tile.bounds
     for i, (x, y) in enumerate(true_xy):
@@ -108,7 +95,7 @@ def missed_reasons(tile) -> Counter:
             counts[MISS_REASONS[1]] += 1
         elif nearest_true[i] < 25.0:
             counts[MISS_REASONS[2]] += 1
-        elif distance is not None and distance[i].min() < 30.0:
+        elif nearest_pred[i] < 30.0:
             counts[MISS_REASONS[3]] += 1
         else:
             counts[MISS_REASONS[4]] += 1
@@ -132,9 +119,10 @@ def main(argv: list[str] | None = None) -> int:
     rows, reasons = [], Counter()
     for tile in tiles:
         reasons += missed_reasons(tile)
-        true_xy = _node_xy(tile.truth, "intersection")
+        true_xy = node_xy(tile.truth, "intersection")
         oracle = merged_centroids(true_xy, args.merge_m)
-        rows.append((f1(true_xy, oracle, 10.0), f1(true_xy, oracle, 20.0), held_once_share(tile.truth, 15.0)))
+        rows.append((point_scores(true_xy, oracle, 10.0)["f1"], point_scores(true_xy, oracle, 20.0)["f1"],
+                     held_once_share(tile.truth, 15.0)))
     f10, f20, hidden = np.array(rows).T
     print(f"{len(tiles)} tiles; oracle merging true intersections closer than {args.merge_m:g} m: "
           f"intersection F1@10 m {f10.mean():.3f}, F1@20 m {f20.mean():.3f} (means over tiles); "

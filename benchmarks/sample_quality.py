@@ -100,7 +100,7 @@ def adherence_table(rows: dict[str, list[dict]]) -> list[str]:
     return lines
 
 
-def paired_table(rows: dict[str, list[dict]], samples: int, metrics) -> tuple[list[str], int]:
+def paired_table(rows: dict[str, list[dict]], metrics) -> tuple[list[str], int]:
     """Markdown rows of the per-tile error of each set, and on how many metrics synthesized beats both nulls.
 
     Per-tile error of a set on a metric: the median over held-out tiles of
@@ -206,7 +206,7 @@ def main(argv=None) -> int:
               f"{s['ks_statistic']:.3f} | {g['ks_statistic']:.3f} | {r['ks_statistic']:.3f} |")
     print(f"\nsynthesized closer than both nulls: {beats['wasserstein_normalised']}/5 metrics on W1/σ, "
           f"{beats['ks_statistic']}/5 on KS")
-    paired, paired_beats = paired_table(rows, args.samples, PAPER_METRICS)
+    paired, paired_beats = paired_table(rows, PAPER_METRICS)
     print("\nper tile: each layout against the real layout of the same held-out tile\n")
     print("\n".join(paired))
     print(f"\nsynthesized closer than both nulls per tile: {paired_beats}/5 metrics")

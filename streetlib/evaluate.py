@@ -29,7 +29,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-__all__ = ["apls", "apls_half", "compare_graphs", "node_scores"]
+__all__ = ["apls", "apls_half", "compare_graphs", "match_points", "node_scores", "node_xy", "point_scores"]
 
 
 # --------------------------------------------------------------------------- APLS
@@ -212,7 +212,8 @@ def apls(
 # --------------------------------------------------------------------------- nodes
 
 
-def _node_xy(G: nx.Graph, kind: str) -> np.ndarray:
+def node_xy(G: nx.Graph, kind: str) -> np.ndarray:
+    """(N, 2) float x, y of the graph's intersections (degree >= 3) or dead ends (degree 1)."""
     if kind == "intersection":
         chosen = [n for n, d in G.degree() if d >= 3]
     elif kind == "dead_end":
@@ -248,10 +249,15 @@ def node_scores(
     dict with ``precision``, ``recall``, ``f1`` (1.0 when both sets are empty),
     ``n_true``, ``n_pred``, ``matched``.
     """
-    a, b = _node_xy(G_true, kind), _node_xy(G_pred, kind)
+    a, b = node_xy(G_true, kind), node_xy(G_pred, kind)
     if exclude_within_m is not None and bounds is not None:
         a, b = _inside(a, bounds, exclude_within_m), _inside(b, bounds, exclude_within_m)
-    matched = _match_count(a, b, radius_m)
+    return point_scores(a, b, radius_m)
+
+
+def point_scores(a: np.ndarray, b: np.ndarray, radius_m: float) -> dict[str, float]:
+    """:func:`node_scores` of two point sets: true ``a`` and predicted ``b``, (N, 2) metres."""
+    matched = len(match_points(a, b, radius_m)[0])
     precision = matched / len(b) if len(b) else (1.0 if len(a) == 0 else 0.0)
     recall = matched / len(a) if len(a) else (1.0 if len(b) == 0 else 0.0)
     f1 = 2 * precision * recall / (precision + recall) if precision + recall else 0.0
@@ -264,19 +270,27 @@ def _inside(xy: np.ndarray, bounds: tuple[float, float, float, float], margin: f
     return xy[keep]
 
 
-def _match_count(a: np.ndarray, b: np.ndarray, radius_m: float) -> int:
+def match_points(a: np.ndarray, b: np.ndarray, radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The one-to-one matching of points ``a`` to ``b`` within ``radius_m`` with the most pairs.
+
+    Returns
+    -------
+    (indices into a, indices into b) of the matched pairs, int arrays of equal length.
+    """
+    none = (np.zeros(0, int), np.zeros(0, int))
     if len(a) == 0 or len(b) == 0:
-        return 0
+        return none
     near = cKDTree(a).sparse_distance_matrix(cKDTree(b), radius_m, output_type="coo_matrix")
     if near.nnz == 0:
-        return 0
+        return none
     # only nodes with a neighbour in range take part; an infeasible pair costs
     # more than all feasible ones together, so the assignment maximises matches
     ra, rb = np.unique(near.row), np.unique(near.col)
     cost = np.full((len(ra), len(rb)), 1e9)
     cost[np.searchsorted(ra, near.row), np.searchsorted(rb, near.col)] = near.data
     rows, cols = linear_sum_assignment(cost)
-    return int((cost[rows, cols] <= radius_m).sum())
+    ok = cost[rows, cols] <= radius_m
+    return ra[rows[ok]], rb[cols[ok]]
 
 
 # --------------------------------------------------------------------------- all

@@ -85,3 +85,15 @@ def test_length_recall_and_precision():
     out = compare_graphs(full, cut)
     assert out["length_precision"] == pytest.approx(1.0)
     assert out["length_recall"] == pytest.approx(2300 / 2400, abs=0.01)
+
+
+def test_point_matching_is_one_to_one_and_maximal():
+    import numpy as np
+
+    from streetlib.evaluate import match_points, point_scores
+
+    a = np.array([[0.0, 0.0], [12.0, 0.0]])
+    b = np.array([[6.0, 0.0], [20.0, 0.0]])  # b[0] is near both; only the pairing (a0, b0), (a1, b1) matches two
+    ia, ib = match_points(a, b, 10.0)
+    assert sorted(zip(ia.tolist(), ib.tolist())) == [(0, 0), (1, 1)]
+    assert point_scores(a, b[:1], 10.0)["matched"] == 1 and point_scores(a, b[:1], 10.0)["recall"] == 0.5
