@@ -328,7 +328,9 @@ def snap_to_border(edges: "StreetEdges", *, max_px: float) -> "StreetEdges":
 
     Thinning with background outside the image ends a street that leaves the
     image a pixel or two inside it; the street went on, so its end belongs on
-    the border (the outermost pixel centres).
+    the border (the outermost pixel centres). A stub whose two dead ends land
+    on the same border point (a street that only grazes the image) has no
+    length left and is dropped.
 
     Parameters
     ----------
@@ -353,7 +355,9 @@ def snap_to_border(edges: "StreetEdges", *, max_px: float) -> "StreetEdges":
     first, last = edges.ptr[:-1], edges.ptr[1:] - 1
     coords[first] = rc[edges.u]
     coords[last] = rc[edges.v]
-    return dataclasses.replace(edges, node_rc=rc, coords=coords)
+    snapped = dataclasses.replace(edges, node_rc=rc, coords=coords)
+    collapsed = (edges.u != edges.v) & (snapped.length_px == 0)
+    return _drop_isolated(snapped.select(~collapsed)) if collapsed.any() else snapped
 
 
 def _zhang_suen(mask: np.ndarray) -> np.ndarray:

@@ -35,7 +35,7 @@ import shapely
 from rasterio.features import shapes as raster_shapes
 from rasterio.transform import Affine
 from shapely.geometry import LineString, Point
-from shapely.ops import substring
+from shapely.ops import nearest_points, substring
 
 from streetlib import legend
 
@@ -162,9 +162,10 @@ def _join_dead_ends(H: nx.Graph, water, reach_m: float) -> None:
             if not H.has_edge(u, v) or node in (u, v):
                 continue
             hit = ray.intersection(_geometry(H, u, v))
-            for point in shapely.get_parts(hit):
-                if point.geom_type != "Point":
-                    point = Point(point.coords[0])
+            for part in shapely.get_parts(hit):
+                if part.is_empty:  # a ray that only grazes the street (or a zero-length street)
+                    continue
+                point = part if part.geom_type == "Point" else nearest_points(Point(tip), part)[1]
                 distance = Point(tip).distance(point)
                 if best is None or distance < best[0]:
                     best = (distance, (u, v), point)

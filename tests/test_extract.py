@@ -116,6 +116,16 @@ def test_streets_touching_the_border():
     assert degrees(paper)[1] > 3 and degrees(paper)[3] > 1
 
 
+def test_a_stub_grazing_the_border_leaves_no_zero_length_street():
+    # a 3 x 5 px blob on the left border thins to a 1 px stub whose two ends snap onto one border point
+    image = np.zeros((64, 64), np.uint8)
+    image[20:23, 0:5] = 255
+    image[:, 40:43] = 255
+    G = extract_graph(image)
+    assert G.number_of_edges() == 1  # only the long street
+    assert all(d["length"] > 0 for _, _, d in G.edges(data=True))
+
+
 def test_two_parallel_streets_4_px_apart():
     image = draw([(200, 500), (800, 500)], [(200, 520), (800, 520)])
     G = extract(image)

@@ -44,6 +44,26 @@ def test_a_dead_end_pointing_at_a_street_is_joined_to_it():
     assert G.number_of_edges() == 2  # input untouched
 
 
+@pytest.mark.parametrize("ahead", [[(0, 0), (0, -100)], [(0, -100), (0, 0)]])
+def test_a_dead_end_pointing_along_a_street_joins_its_near_end(ahead):
+    # the ray runs along the street ahead (their intersection is a line, not a point)
+    G = graph([[(0, 50), (0, 20)], ahead, [(0, -100), (100, -100)]])
+    H = repair_connectivity(G, dead_end_join_m=40, target_share=0.0)
+    joins = [d for _, _, d in H.edges(data=True) if d.get("repair") == "dead_end"]
+    assert len(joins) == 1 and joins[0]["length"] == pytest.approx(20.0)
+
+
+def test_a_zero_length_street_does_not_stop_the_repair():
+    # a dead end pointing at a street of two distinct vertices on one point (ray and street meet in nothing)
+    G = graph([[(0, 50), (0, 20)], [(-50, -10), (50, -10)]])
+    G.add_node("a", x=0.0, y=0.0)
+    G.add_node("b", x=0.0, y=0.0)
+    G.add_edge("a", "b", geometry=LineString([(0, 0), (0, 0)]), length=0.0)
+    H = repair_connectivity(G, dead_end_join_m=40, target_share=0.0)
+    joins = [d for _, _, d in H.edges(data=True) if d.get("repair") == "dead_end"]
+    assert len(joins) == 1 and joins[0]["length"] == pytest.approx(30.0)
+
+
 def test_a_dead_end_pointing_away_or_too_far_is_left_alone():
     G = graph([[(0, -100), (0, 100)], [(20, 10), (20, 200)]])  # parallel: both ends point along x = 0
     assert repair_connectivity(G, dead_end_join_m=40, target_share=0.0).number_of_edges() == 2
