@@ -26,6 +26,12 @@ correlation of street density with population and slope) of every set against
 the held-out tile's own conditions: the real streets give what obeying them
 looks like, the nulls what ignoring them looks like.
 
+Options for the synthesized set: ``--last-weights`` samples the last step's G
+of a checkpoint that also holds a moving average of it (the default samples
+the average); ``--repair dead-ends|design`` scores repaired graphs
+(:func:`streetlib.repair.repair_connectivity`: dead ends joined, and for
+``design`` pieces bridged as ``streetlib design`` does).
+
 Also measures diversity: mean pairwise pixel disagreement of 8 samples per
 tile for each dropout rate, in all / structure / texture blocks.
 
@@ -52,6 +58,8 @@ sys.path.insert(0, str(ROOT))
 
 SETS = ("synthesized", "null: grid", "null: random train tile")
 ADHERENCE_PREFIX = "adherence_"
+#: --repair choices: the repair's target share of street length in the largest piece (None: no repair)
+REPAIRS = {"none": None, "dead-ends": 0.0, "design": 0.95}
 
 
 def grid_raster(size: int, spacing_px: float, offset: tuple[float, float], width_px: int = 3) -> np.ndarray:
@@ -69,13 +77,16 @@ def grid_raster(size: int, spacing_px: float, offset: tuple[float, float], width
     return image
 
 
-def metrics_of(raster: np.ndarray, tile, seed: int, area_km2: float) -> dict:
-    """The paper's metrics of a raster's extracted graph, and its adherence to ``tile``'s conditions."""
+def metrics_of(raster: np.ndarray, tile, seed: int, area_km2: float, repair: str = "none") -> dict:
+    """The paper's metrics of a raster's extracted (and optionally repaired) graph, and its adherence to ``tile``'s conditions."""
     from streetlib.adherence import condition_adherence
     from streetlib.extract import extract_graph
     from streetlib.metrics import block_count, layout_metrics
+    from streetlib.repair import repair_connectivity, water_geometry
 
     G = extract_graph(raster, transform=tile.transform, crs=tile.crs)
+    if REPAIRS[repair] is not None and G.number_of_edges():
+        G = repair_connectivity(G, water=water_geometry(tile.landuse, tile.transform), target_share=REPAIRS[repair])
     row = layout_metrics(G, seed=seed, area_km2=area_km2)
     row["block_count"] = block_count(G)
     with warnings.catch_warnings():
@@ -141,6 +152,11 @@ def main(argv=None) -> int:
     parser.add_argument("--diversity-rates", type=float, nargs="*", default=[0.0, 0.5, 0.8, 0.9, 0.95, 0.99])
     parser.add_argument("--diversity-tiles", type=int, default=8)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--last-weights", action="store_true",
+                        help="sample the last step's G, not the moving average a checkpoint may hold")
+    parser.add_argument("--repair", choices=sorted(REPAIRS), default="none",
+                        help="repair the synthesized graphs: dead-ends (join dead ends pointing at a street) "
+                             "or design (also bridge pieces, as streetlib design does)")
     parser.add_argument("--out", help="directory for the tables (JSON + CSV) and a figure")
     args = parser.parse_args(argv)
 
@@ -153,7 +169,7 @@ def main(argv=None) -> int:
 
     torch.set_num_threads(args.threads)
     started = time.perf_counter()
-    synth = load_synthesizer(args.checkpoint)
+    synth = load_synthesizer(args.checkpoint, average=not args.last_weights)
     args.dropout = synth.dropout_rate(args.dropout)
     data = args.data or synth.profile.data
     manifest = load_manifest(data)
@@ -168,7 +184,7 @@ def main(argv=None) -> int:
         rows["real"].append(metrics_of(tile.streets, tile, args.seed + i, area_km2))
         samples = synth.sample(tile, n=args.samples, dropout=args.dropout, where=args.where, seed=args.seed + i)
         for sample in samples:
-            rows["synthesized"].append(metrics_of(sample, tile, args.seed + i, area_km2))
+            rows["synthesized"].append(metrics_of(sample, tile, args.seed + i, area_km2, args.repair))
         other = read_tile(data, train_ids[int(rng.integers(len(train_ids)))], manifest)
         rows["null: random train tile"].append(metrics_of(other.streets, tile, args.seed + i, area_km2))
 

@@ -48,6 +48,7 @@ train_cgan:
   sample_every: 500
   checkpoint_every: 1000
   l1_weight: 0.0         # paper
+  ema_decay: 0.0         # paper: no moving average of G
 loader:
   workers: 4
   augment: true

@@ -114,8 +114,12 @@ class Synthesizer:
         return np.concatenate(out)
 
 
-def load_synthesizer(checkpoint: str | Path, *, device: str | torch.device = "cpu") -> Synthesizer:
-    """Load a cGAN checkpoint (``runs/NAME/cgan/last.pt``) for sampling; eval mode, no gradients."""
+def load_synthesizer(checkpoint: str | Path, *, device: str | torch.device = "cpu", average: bool = True) -> Synthesizer:
+    """Load a cGAN checkpoint (``runs/NAME/cgan/last.pt``) for sampling; eval mode, no gradients.
+
+    ``average``: use the moving average of G's weights when the checkpoint holds
+    one (trained with ``train_cgan.ema_decay > 0``); ``False``: the last step's G.
+    """
     from streetlib.train import CGAN, checkpoint_profile, freeze, load_checkpoint, load_weights, resolve_device
     from streetlib.nn import define_autoencoder
 
@@ -126,7 +130,8 @@ def load_synthesizer(checkpoint: str | Path, *, device: str | torch.device = "cp
     encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
     load_weights(encoder, payload["models"]["encoder"], path=path, name="encoder")
     generator = define_generator(profile.autoencoder.feature_channels, profile.generator, profile.tile_size_px)
-    load_weights(generator, payload["models"]["generator"], path=path, name="generator")
+    name = "generator_ema" if average and "generator_ema" in payload["models"] else "generator"
+    load_weights(generator, payload["models"][name], path=path, name=name)
     return Synthesizer(freeze(encoder).to(device), freeze(generator).to(device), profile, device, path)
 
 

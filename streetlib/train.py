@@ -17,7 +17,8 @@ Run directory (``Profile.run``, default ``runs/<profile name>``)::
         samples/step_NNNNNN.png (+ .pdf)   inputs vs reconstructions of held-out tiles
     runs/NAME/cgan/
         config.yaml, losses.csv (step, seconds, lr, loss_d, loss_g, d_real, d_fake, l1),
-        last.pt (also holds the frozen encoder: synthesis needs only this file),
+        last.pt (also holds the frozen encoder: synthesis needs only this file, and, with
+                 train_cgan.ema_decay > 0, the moving average of G that synthesis uses),
         samples/step_NNNNNN.png            conditions, real, G(F_s) without and with dropout
         ddp_sync.json   (multi-process runs) per-rank parameter fingerprints at the end
 
@@ -55,6 +56,7 @@ import torch.distributed as dist
 import torch.nn.functional as F
 import yaml
 from torch import nn
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from tqdm.auto import tqdm
 
 from streetlib.dataset import TileDataset, augment_array, load_manifest
@@ -815,7 +817,9 @@ def train_cgan(
 
     Each step: one D step on L_D (real and fake tiles in one batch), then one
     G step on L_G (+ ``l1_weight`` x L1(G(F), y); the weight is 0 by default,
-    which is the paper).
+    which is the paper). With ``ema_decay`` > 0 a moving average of G's
+    weights is kept beside G (:func:`generator_average`) and saved as
+    ``generator_ema``, which synthesis loads by default.
 
     Parameters
     ----------
@@ -868,9 +872,13 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     discriminator.to(device=device, memory_format=fmt)
     opt_g, sched_g = _optimizer(generator, phase)
     opt_d, sched_d = _optimizer(discriminator, phase)
+    average = generator_average(generator, phase.ema_decay)
     step, seconds0 = 0, 0.0
     if payload is not None:
         load_weights(generator, payload["models"]["generator"], path=last, name="generator")
+        if average is not None and "generator_ema" in payload["models"]:
+            load_weights(average.module, payload["models"]["generator_ema"], path=last, name="generator_ema")
+            average.n_averaged.fill_(int(payload["extra"]["ema_updates"]))
         load_weights(discriminator, payload["models"]["discriminator"], path=last, name="discriminator")
         opt_g.load_state_dict(payload["optimizers"]["generator"])
         opt_d.load_state_dict(payload["optimizers"]["discriminator"])
@@ -889,14 +897,18 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         log = _LossLog(out / "losses.csv", columns, resume_step=step if resume else None)
 
     def payload_now() -> dict[str, Any]:
+        models = {"encoder": encoder.state_dict(), "generator": generator.state_dict(),
+                  "discriminator": discriminator.state_dict()}
+        extra = {"seconds": seconds0 + time.perf_counter() - started}
+        if average is not None:
+            models["generator_ema"] = average.module.state_dict()
+            extra["ema_updates"] = int(average.n_averaged)
         return {
             "format": CHECKPOINT_FORMAT, "kind": CGAN, "step": step, "config": profile_to_dict(profile),
-            "models": {"encoder": encoder.state_dict(), "generator": generator.state_dict(),
-                       "discriminator": discriminator.state_dict()},
+            "models": models,
             "optimizers": {"generator": opt_g.state_dict(), "discriminator": opt_d.state_dict()},
             "schedulers": {"generator": sched_g.state_dict(), "discriminator": sched_d.state_dict()},
-            "rng": _rng_state(), "world_size": process.world,
-            "extra": {"seconds": seconds0 + time.perf_counter() - started},
+            "rng": _rng_state(), "world_size": process.world, "extra": extra,
         }
 
     stop = _StopFlag()
@@ -915,6 +927,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                 lr = opt_g.param_groups[0]["lr"]
                 sched_g.step()
                 sched_d.step()
+                if average is not None:
+                    average.update_parameters(generator)
                 step += 1
                 values = _mean_over_ranks({k: float(v) for k, v in result.items()}, process, device)
                 bar.update(1)
@@ -923,7 +937,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                     if step % phase.log_every == 0:
                         log.write({"step": step, "seconds": seconds0 + time.perf_counter() - started, "lr": lr, **values})
                     if phase.sample_every and (step % phase.sample_every == 0 or step == phase.steps):
-                        _cgan_grid(encoder, generator, shown, profile, out / "samples" / f"step_{step:06d}.png", device, fmt)
+                        shown_g = generator if average is None else average.module
+                        _cgan_grid(encoder, shown_g, shown, profile, out / "samples" / f"step_{step:06d}.png", device, fmt)
                     if step % phase.checkpoint_every == 0 or step == phase.steps:
                         save_checkpoint(last, payload_now())
                 if _any_rank(stop.raised is not None, process, device):
@@ -938,6 +953,21 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
             log.close()
     _sync_report({"generator": generator, "discriminator": discriminator}, process, out)
     return TrainResult(CGAN, out, last, None, out / "losses.csv", step, time.perf_counter() - started)
+
+
+def generator_average(generator: Generator, decay: float) -> AveragedModel | None:
+    """An exponential moving average of G's weights (``None`` for ``decay`` 0: off, the paper).
+
+    GAN weights oscillate around what the two players agree on; the average
+    over the last ~1 / (1 - decay) steps is a steadier generator than the
+    last step's (Karras et al. 2018, Yazici et al. 2019). The first update
+    copies G; buffers (BatchNorm statistics) follow G instead of being averaged.
+    ``average.module`` is the averaged generator.
+    """
+    if decay <= 0:
+        return None
+    average = AveragedModel(generator, multi_avg_fn=get_ema_multi_avg_fn(decay), use_buffers=False)
+    return freeze(average)
 
 
 def cgan_step(

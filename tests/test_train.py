@@ -125,11 +125,16 @@ def _assert_same(a, b):
         assert a == b
 
 
+def _with_average(profile, decay):
+    return profile.replace(train_cgan=dataclasses.replace(profile.train_cgan, ema_decay=decay))
+
+
 def test_resume_is_exact(data, tmp_path):
-    straight = tiny_profile(data, tmp_path / "straight", ae_steps=20, cgan_steps=10)
+    # with the moving average of G on, so that it must resume exactly too
+    straight = _with_average(tiny_profile(data, tmp_path / "straight", ae_steps=20, cgan_steps=10), 0.8)
     train_autoencoder(straight, progress=False)
     train_cgan(straight, progress=False)
-    split = tiny_profile(data, tmp_path / "split", ae_steps=20, cgan_steps=10)
+    split = _with_average(tiny_profile(data, tmp_path / "split", ae_steps=20, cgan_steps=10), 0.8)
     train_autoencoder(split, steps=10, progress=False)
     train_autoencoder(split, resume=True, progress=False)
     train_cgan(split, steps=5, progress=False)
@@ -139,6 +144,33 @@ def test_resume_is_exact(data, tmp_path):
         _assert_same(a, b)
     steps = read_losses(tmp_path / "split" / "cgan")["step"].tolist()
     assert steps == list(range(1, 11))  # one row per step across the resume
+
+
+def test_synthesis_uses_the_moving_average_of_g_when_trained_with_one(data, tmp_path):
+    from streetlib.synthesize import load_synthesizer
+
+    profile = _with_average(tiny_profile(data, tmp_path / "run", ae_steps=6, cgan_steps=8), 0.5)
+    train_autoencoder(profile, progress=False)
+    gan = train_cgan(profile, progress=False)
+    payload = load_checkpoint(gan.last)
+    assert payload["extra"]["ema_updates"] == 8
+    models = payload["models"]
+    averaged, last = models["generator_ema"], models["generator"]
+    assert averaged.keys() == last.keys()
+    assert any(not torch.equal(averaged[k], last[k]) for k in last if last[k].is_floating_point())
+
+    cond = torch.rand(profile.encoding.channels, profile.tile_size_px, profile.tile_size_px)
+    default, plain = load_synthesizer(gan.last), load_synthesizer(gan.last, average=False)
+    for name, param in default.generator.state_dict().items():
+        assert torch.equal(param, averaged[name]), name
+    for name, param in plain.generator.state_dict().items():
+        assert torch.equal(param, last[name]), name
+    assert (default.sample(cond, n=1, dropout=0) != plain.sample(cond, n=1, dropout=0)).any()
+
+
+def test_moving_average_decay_is_validated(data, tmp_path):
+    with pytest.raises(StreetlibError, match="ema_decay must be in"):
+        _with_average(tiny_profile(data, tmp_path), 1.0)
 
 
 def test_bad_checkpoints_fail_with_one_line(trained, tmp_path):

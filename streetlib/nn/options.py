@@ -146,6 +146,7 @@ class Phase:
     checkpoint_every: int = 100  # last.pt every N steps (also at the end and on SIGINT/SIGTERM)
     eval_every: int = 50  # autoencoder only: held-out L2, keeps best.pt
     l1_weight: float = 0.0  # cGAN only: weight of an L1 term added to L_G; 0 = the paper
+    ema_decay: float = 0.0  # cGAN only: keep an exponential moving average of G's weights; 0 = off (the paper)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -199,6 +200,8 @@ class Profile:
                 raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample_every >= 0")
             if p.l1_weight < 0:
                 raise StreetlibError(f"{where}: {phase}.l1_weight must be >= 0")
+            if not 0 <= p.ema_decay < 1:
+                raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
 
     def replace(self, **changes: Any) -> "Profile":
         return dataclasses.replace(self, **changes)
