@@ -50,7 +50,7 @@ train_cgan:
   sample_every: 250
   checkpoint_every: 250
   l1_weight: 0.0         # paper: least-squares losses only
-  ema_decay: 0.0         # paper: no moving average of G; ours: 0.99 scored better by KS, worse per tile (RESULTS)
+  ema_decay: 0.0         # paper: no moving average of G; 0.99-0.998 made no difference beyond run-to-run noise (RESULTS)
 loader:
   workers: 0
   augment: true
