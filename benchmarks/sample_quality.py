@@ -28,7 +28,8 @@ looks like, the nulls what ignoring them looks like.
 
 Options for the synthesized set: ``--last-weights`` samples the last step's G
 of a checkpoint that also holds a moving average of it (the default samples
-the average); ``--repair dead-ends|design`` scores repaired graphs
+the average); ``--threshold`` binarizes them at another grey level than 127;
+``--repair dead-ends|design`` scores repaired graphs
 (:func:`streetlib.repair.repair_connectivity`: dead ends joined, and for
 ``design`` pieces bridged as ``streetlib design`` does).
 
@@ -77,14 +78,14 @@ def grid_raster(size: int, spacing_px: float, offset: tuple[float, float], width
     return image
 
 
-def metrics_of(raster: np.ndarray, tile, seed: int, area_km2: float, repair: str = "none") -> dict:
+def metrics_of(raster: np.ndarray, tile, seed: int, area_km2: float, repair: str = "none", threshold: float = 127) -> dict:
     """The paper's metrics of a raster's extracted (and optionally repaired) graph, and its adherence to ``tile``'s conditions."""
     from streetlib.adherence import condition_adherence
     from streetlib.extract import extract_graph
     from streetlib.metrics import block_count, layout_metrics
     from streetlib.repair import repair_connectivity, water_geometry
 
-    G = extract_graph(raster, transform=tile.transform, crs=tile.crs)
+    G = extract_graph(raster, transform=tile.transform, crs=tile.crs, threshold=threshold)
     if REPAIRS[repair] is not None and G.number_of_edges():
         G = repair_connectivity(G, water=water_geometry(tile.landuse, tile.transform), target_share=REPAIRS[repair])
     row = layout_metrics(G, seed=seed, area_km2=area_km2)
@@ -157,6 +158,8 @@ def main(argv=None) -> int:
     parser.add_argument("--repair", choices=sorted(REPAIRS), default="none",
                         help="repair the synthesized graphs: dead-ends (join dead ends pointing at a street) "
                              "or design (also bridge pieces, as streetlib design does)")
+    parser.add_argument("--threshold", type=float, default=127,
+                        help="extraction threshold for the synthesized rasters (the others are 0/255)")
     parser.add_argument("--out", help="directory for the tables (JSON + CSV) and a figure")
     args = parser.parse_args(argv)
 
@@ -184,7 +187,7 @@ def main(argv=None) -> int:
         rows["real"].append(metrics_of(tile.streets, tile, args.seed + i, area_km2))
         samples = synth.sample(tile, n=args.samples, dropout=args.dropout, where=args.where, seed=args.seed + i)
         for sample in samples:
-            rows["synthesized"].append(metrics_of(sample, tile, args.seed + i, area_km2, args.repair))
+            rows["synthesized"].append(metrics_of(sample, tile, args.seed + i, area_km2, args.repair, args.threshold))
         other = read_tile(data, train_ids[int(rng.integers(len(train_ids)))], manifest)
         rows["null: random train tile"].append(metrics_of(other.streets, tile, args.seed + i, area_km2))
 
