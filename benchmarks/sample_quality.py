@@ -125,6 +125,7 @@ def paired_table(rows: dict[str, list[dict]], metrics) -> tuple[list[str], int]:
     import pandas as pd
 
     real = pd.DataFrame(rows["real"])
+    frames = {name: pd.DataFrame(rows[name]) for name in SETS}
     lines = ["| metric (per-tile error / σ, median) | " + " | ".join(SETS) + " |",
              "| --- | " + " | ".join("---:" for _ in SETS) + " |"]
     beaten = 0
@@ -132,7 +133,7 @@ def paired_table(rows: dict[str, list[dict]], metrics) -> tuple[list[str], int]:
         truth, sigma = real[metric].to_numpy(float), float(real[metric].std())
         errors = {}
         for name in SETS:
-            values = pd.DataFrame(rows[name])[metric].to_numpy(float)
+            values = frames[name][metric].to_numpy(float)
             per_tile = values.reshape(len(truth), -1) if name == "synthesized" else values[:, None]
             errors[name] = float(np.nanmedian(np.nanmean(np.abs(per_tile - truth[:, None]), axis=1)) / sigma)
         s, g, r = (errors[name] for name in SETS)
@@ -253,6 +254,8 @@ def main(argv=None) -> int:
         (out / "summary.json").write_text(json.dumps({
             "checkpoint": str(args.checkpoint), "data": str(data), "split": args.split, "tiles": len(held_out),
             "samples_per_tile": args.samples, "dropout": args.dropout, "where": args.where,
+            "weights": "last" if args.last_weights else "average if present", "repair": args.repair,
+            "threshold": args.threshold,
             "grid_spacing_px": spacing, "beats_both_nulls": beats, "beats_both_nulls_per_tile": paired_beats,
             "diversity": {w: {str(k): v for k, v in d.items()} for w, d in spread.items()},
             "rows": rows,

@@ -471,7 +471,8 @@ def spatial_split(
     elif method == "strips":
         test = _strip_test_set(boxes, areas, test_fraction, rng)
     elif method == "areas":
-        test = {i for i, area in enumerate(areas) if area in set(test_areas)}
+        held_out = set(test_areas)
+        test = {i for i, area in enumerate(areas) if area in held_out}
     else:
         raise StreetlibError(f"split method must be 'blocks', 'strips' or 'areas', got {method!r}")
     splits = ["test" if i in test else "train" for i in range(len(boxes))]

@@ -214,7 +214,7 @@ def synthesize_region(
             synth.encoder, synth.generator, encoded, tile_px=synth.profile.tile_size_px, step_px=step,
             feature_scale=SCALE, rate=rate, where=where, seed=seed + k, core_px=core_px, progress=progress,
         )
-        out[k] = np.round(raster[:rows, :cols] * 255).astype(np.uint8)
+        out[k] = raster[:rows, :cols]
     return out
 
 

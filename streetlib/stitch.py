@@ -45,6 +45,7 @@ import torch
 from torch import nn
 from tqdm.auto import tqdm
 
+from streetlib.encoding import target_to_streets
 from streetlib.errors import StreetlibError
 
 
@@ -319,7 +320,7 @@ def generate_region(
 
     Returns
     -------
-    float32 (H, W) in [0, 1], > 0.5 street.
+    uint8 (H, W), 0..255, > 127 street (:func:`streetlib.encoding.target_to_streets`).
     """
     height, width = x.shape[-2:]
     if height % step_px or width % step_px or core_px % step_px:
@@ -340,7 +341,7 @@ def generate_region(
         trunk = generator.trunk(features)
         head_tiles = tiles((height, width), core_px, _ceil_to(generator.head_radius_px(), step_px))
         passes = len(region.pending) if len(head_tiles) > 1 else 0
-        out = np.zeros((height, width), dtype=np.float32)
+        out = np.zeros((height, width), dtype=np.uint8)
         with tqdm(total=(passes + 1) * len(head_tiles), desc="tiles", unit="tile", disable=not progress) as bar:
             for layer in region.pending if passes else []:
                 region.collect(layer)
@@ -352,9 +353,9 @@ def generate_region(
                 region.finish()
             for wr, wc, cr, cc in head_tiles:
                 region.at((wr, wc), (cr, cc))
-                y = generator.head(trunk[..., _scaled(wr, step_px), _scaled(wc, step_px)]).float()
-                core = y[0, 0, cr.start - wr.start : cr.stop - wr.start, cc.start - wc.start : cc.stop - wc.start]
-                out[cr, cc] = ((core.cpu().numpy() + 1.0) / 2.0).clip(0.0, 1.0)
+                y = generator.head(trunk[..., _scaled(wr, step_px), _scaled(wc, step_px)])
+                core = y[0, :, cr.start - wr.start : cr.stop - wr.start, cc.start - wc.start : cc.stop - wc.start]
+                out[cr, cc] = target_to_streets(core)
                 bar.update()
     return out
 
