@@ -28,6 +28,7 @@ discriminator:
   width: 64
   max_width: 512
   patch_px: 64           # paper
+  patch_stride_px: 0     # ours (the paper does not say): 0 = the patches tile the tile
   dropout: 0.5           # paper (rate; placement, after each head block, is ours)
   head_blocks: 2
   norm: batch            # paper: conv-BatchNorm blocks (configs/sample.yaml found "none" learns faster at small widths)

@@ -31,6 +31,7 @@ discriminator:
   width: 16              # ours; at 8 -> 32 channels G drew 2.5x the real intersections (a dense mesh)
   max_width: 64
   patch_px: 64           # paper: 64 x 64 patches
+  patch_stride_px: 0     # ours: 0 = the patches tile the tile; 32 (patches across the seams too) was no better (RESULTS)
   head_blocks: 1
   norm: spectral         # paper: BatchNorm; ours: spectral norm on every conv (with BatchNorm D won within
                          # ~100 steps; with no norm G drew stripes and grids, then collapsed)

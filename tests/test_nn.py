@@ -46,6 +46,11 @@ def test_shapes_512_to_64_to_512():
         (lambda: define_generator(3, TINY_G, 100), "multiple of 8"),
         (lambda: define_discriminator(3, TINY_D, 96), "patch_px"),
         (lambda: define_discriminator(3, dataclasses.replace(TINY_D, patch_px=12), 96), "patch_px"),
+        (lambda: define_discriminator(3, dataclasses.replace(TINY_D, patch_stride_px=20), 128), "patch_stride_px"),
+        (lambda: define_discriminator(3, dataclasses.replace(TINY_D, patch_stride_px=48), 128), "patch_stride_px"),
+        (lambda: define_discriminator(3, dataclasses.replace(TINY_D, patch_stride_px=-8), 128), "patch_stride_px"),
+        (lambda: define_discriminator(3, dataclasses.replace(TINY_D, patch_stride_px=32, scores="position"), 128),
+         "non-overlapping"),
         (lambda: define_generator(3, dataclasses.replace(TINY_G, down_blocks=4), 128), "down_blocks"),
         (lambda: define_generator(3, dataclasses.replace(TINY_G, dropout_res_blocks=(6,)), 128), "dropout_res_blocks"),
         (lambda: define_generator(3, dataclasses.replace(TINY_G, dropout_up_blocks=(5,)), 128), "dropout_up_blocks"),
@@ -91,6 +96,22 @@ def test_patchgan_scores_each_patch_on_its_own():
     changed = (before != after)[0, 0]
     assert changed.tolist() == [[False, True], [False, False]]
     assert (before != cond)[0, 0].tolist() == [[False, False], [True, False]]
+
+
+def test_overlapping_patches_score_the_seams_between_patches():
+    torch.manual_seed(0)
+    tiled = define_discriminator(3, dataclasses.replace(TINY_D, patch_px=16), 32).eval()
+    overlapping = define_discriminator(3, dataclasses.replace(TINY_D, patch_px=16, patch_stride_px=8), 32).eval()
+    overlapping.load_state_dict(tiled.state_dict())  # the stride is not a weight: same D, more patches
+    y, f = torch.rand(1, 1, 32, 32), torch.rand(1, 3, 4, 4)
+    with torch.no_grad():
+        scores = overlapping(y, f)
+        assert scores.shape == (1, 1, 3, 3)
+        assert torch.equal(scores[..., ::2, ::2], tiled(y, f))  # the tiling patches are among them
+        y2 = y.clone()
+        y2[..., 14:18, 14:18] = 0  # a change where the four tiling patches meet
+        changed = (overlapping(y2, f) != scores)[0, 0]
+    assert changed[1, 1]  # the centre patch holds the whole change; the tiling patches each see a quarter
 
 
 def test_generator_block_names_and_groups():

@@ -12,7 +12,7 @@ Shapes for a tile of S px (S a multiple of 8), C_in condition channels
     A.encoder : (B, C_in, S, S)  -> F_s (B, C_f, S/8, S/8) in [-1, 1]
     A.decoder : F_s              -> (B, C_in, S, S)
     G         : F_s              -> (B, 1, S, S) in [-1, 1]
-    D         : (B, 1, S, S), F_s -> (B, 1, S/P, S/P) raw scores
+    D         : (B, 1, S, S), F_s -> (B, 1, n, n) raw scores, n = S/P (or (S - P)/stride + 1)
 """
 
 from __future__ import annotations

@@ -3,10 +3,13 @@
 Paper ("Discriminator", "Implementation Details"): PatchGAN, binary
 classification of each 64 x 64 patch, dropout 0.5, conditioned on F_s.
 
-Ours: the tile is cut into non-overlapping ``patch_px`` squares and each is
-scored on its own, so a score sees exactly one patch (the receptive field is
-the patch, by construction, instead of the roughly-patch-sized field of a
-strided fully-convolutional PatchGAN). Inside a patch, three stride-2 blocks
+Ours: the tile is cut into ``patch_px`` squares, one every ``patch_stride_px``,
+and each is scored on its own, so a score sees exactly one patch (the
+receptive field is the patch, by construction, instead of the roughly-patch-
+sized field of a strided fully-convolutional PatchGAN). With the stride equal
+to the patch (the default) the patches tile the tile; a smaller stride adds
+patches across their seams, so a street that stops where two patches meet is
+seen stopping. Inside a patch, three stride-2 blocks
 bring the street image to 1/8 resolution, where the F_s patch of the same
 ground is concatenated (conditioning at F_s's own resolution: no upsampling of
 F_s, and the cost of the condition is 1/64 of an image-resolution concat);
@@ -38,8 +41,9 @@ LEAK = 0.2
 
 
 class Discriminator(nn.Module):
-    """D(y, F_s): y (B, 1, S, S) in [-1, 1], F_s (B, C_f, S/8, S/8) -> scores (B, 1, S/P, S/P), float
-    (``scores="position"``: (B, 1, S/8, S/8)). ``norm`` picks BatchNorm, InstanceNorm, none, or spectral
+    """D(y, F_s): y (B, 1, S, S) in [-1, 1], F_s (B, C_f, S/8, S/8) -> scores (B, 1, n, n), float, with
+    n = (S - P) / stride + 1 patches a side, S/P at the default stride (``scores="position"``:
+    (B, 1, S/8, S/8)). ``norm`` picks BatchNorm, InstanceNorm, none, or spectral
     normalisation of every convolution (Miyato et al. 2018: bounds D's Lipschitz constant, so D
     cannot outrun G on a small training set)."""
 
@@ -47,6 +51,7 @@ class Discriminator(nn.Module):
         super().__init__()
         check_discriminator(options, tile_size_px)
         self.patch_px = options.patch_px
+        self.stride_px = options.patch_stride_px or options.patch_px
         self.scores = options.scores
         w = widths(options.width, options.max_width, N_DOWN - 1)
         block_norm = "none" if options.norm == "spectral" else options.norm
@@ -71,20 +76,22 @@ class Discriminator(nn.Module):
 
     def forward(self, y: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
         b, _, s, _ = y.shape
-        n = s // self.patch_px
-        h = self.down(to_patches(y, self.patch_px))
-        h = torch.cat([h, to_patches(features, self.patch_px // SCALE)], dim=1)
+        p, stride = self.patch_px, self.stride_px
+        n = (s - p) // stride + 1
+        h = self.down(to_patches(y, p, stride))
+        h = torch.cat([h, to_patches(features, p // SCALE, stride // SCALE)], dim=1)
         h = self.head(h)  # (B * n * n, 1, P/8, P/8)
         if self.scores == "patch":
             return h.mean(dim=(2, 3)).reshape(b, n, n, 1).permute(0, 3, 1, 2)
         return from_patches(h, b, n)
 
 
-def to_patches(x: torch.Tensor, p: int) -> torch.Tensor:
-    """(B, C, H, W) -> (B * H/p * W/p, C, p, p), patches in row-major order per image."""
-    b, c, h, w = x.shape
-    x = x.reshape(b, c, h // p, p, w // p, p).permute(0, 2, 4, 1, 3, 5)
-    return x.reshape(b * (h // p) * (w // p), c, p, p)
+def to_patches(x: torch.Tensor, p: int, stride: int | None = None) -> torch.Tensor:
+    """(B, C, H, W) -> (B * n_h * n_w, C, p, p): the p x p squares every ``stride`` px (default p),
+    row-major per image, n_h = (H - p) / stride + 1."""
+    c = x.shape[1]
+    x = x.unfold(2, p, stride or p).unfold(3, p, stride or p)  # (B, C, n_h, n_w, p, p)
+    return x.permute(0, 2, 3, 1, 4, 5).reshape(-1, c, p, p)
 
 
 def from_patches(x: torch.Tensor, b: int, n: int) -> torch.Tensor:
@@ -102,6 +109,14 @@ def check_discriminator(options: DiscriminatorOptions, tile_size_px: int) -> Non
             f"discriminator: patch_px must be a multiple of {SCALE}, at least {2 * SCALE}, and divide "
             f"tile_size_px ({tile_size_px}), got {p}"
         )
+    stride = options.patch_stride_px or p
+    if stride < SCALE or stride % SCALE or stride > p or (tile_size_px - p) % stride:
+        raise StreetlibError(
+            f"discriminator: patch_stride_px must be a multiple of {SCALE}, at most patch_px ({p}), and step "
+            f"evenly from the first patch to the last of a {tile_size_px} px tile, got {stride}"
+        )
+    if stride != p and options.scores == "position":
+        raise StreetlibError("discriminator: scores 'position' needs non-overlapping patches (patch_stride_px 0)")
     if not 0.0 <= options.dropout < 1.0 or options.head_blocks < 0 or min(options.width, options.max_width) < 1:
         raise StreetlibError(f"discriminator: dropout must be in [0, 1), head_blocks >= 0, widths >= 1, got {options}")
 

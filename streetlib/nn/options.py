@@ -114,6 +114,7 @@ class DiscriminatorOptions:
     width: int = 64
     max_width: int = 512
     patch_px: int = 64  # paper: 64 x 64 patches
+    patch_stride_px: int = 0  # a patch every this many px; 0 = patch_px (patches tile the tile; the paper leaves it open)
     dropout: float = 0.5  # paper: 0.5
     head_blocks: int = 2  # 3x3 conv blocks after F_s is joined
     norm: Literal["batch", "instance", "none", "spectral"] = "batch"  # D's blocks (paper: BatchNorm); spectral = every conv spectrally normalised
