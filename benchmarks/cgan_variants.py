@@ -4,9 +4,10 @@ The sample profile's models that draw the real density (5-10 intersections per
 tile) leave their networks in pieces (transportation convenience 0.06-0.12,
 real 0.31; RESULTS, "Sample quality"). Each variant here changes one thing in
 how G is judged, trains the cGAN like ``streetlib train cgan`` from the sample
-autoencoder, and is then scored by ``sample_quality.py``. They are kept as
-a benchmark, not as profile options, so the numbers in RESULTS can be rerun
-(on a GPU, with ``--profile configs/paper.yaml``, too):
+autoencoder, and is then scored by ``sample_quality.py``. All but one change
+D's structure or G's loss and live here, not as profile options, so that the
+numbers in RESULTS can be rerun (on a GPU, with ``--profile configs/paper.yaml``,
+too):
 
 - ``multiscale``: pix2pixHD's multi-scale D (Wang et al. 2018): the profile's
   PatchGAN plus a second one on the 2x average-pooled tile, whose 64 px patch
@@ -46,6 +47,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import streetlib.train as train  # noqa: E402
+from streetlib.errors import StreetlibError  # noqa: E402
 from streetlib.nn.blocks import ConvBNReLU  # noqa: E402
 from streetlib.nn.discriminator import define_discriminator  # noqa: E402
 from streetlib.nn.options import load_profile  # noqa: E402
@@ -195,8 +197,11 @@ def main(argv=None) -> int:
     if args.variant == "overlapping-patches":
         d = profile.discriminator
         profile = profile.replace(discriminator=dataclasses.replace(d, patch_stride_px=d.patch_px // 2))
-    with variant(args.variant, args.fm_weight):
-        result = train.train_cgan(profile, run=args.run, autoencoder=args.autoencoder, steps=args.steps)
+    try:
+        with variant(args.variant, args.fm_weight):
+            result = train.train_cgan(profile, run=args.run, autoencoder=args.autoencoder, steps=args.steps)
+    except StreetlibError as error:
+        sys.exit(f"cgan_variants: {error}")
     print(f"{args.variant}: {result.last} after {result.step} steps")
     return 0
 
