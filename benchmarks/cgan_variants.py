@@ -21,6 +21,8 @@ too):
 - ``border-reach``: D also sees, as a second channel, how strongly each pixel
   is connected to the tile border through street pixels (:func:`border_reach`).
   Real sample tiles: 99.9 % of street pixels reach the border.
+- ``pixel-reach``: as ``border-reach``, but from one random street pixel per
+  image (:func:`street_pixel_reach`), which stubs on the border cannot game.
 
 Usage::
 
@@ -61,35 +63,54 @@ def dilate(x: torch.Tensor) -> torch.Tensor:
     return torch.maximum(torch.maximum(rows[..., :-2, :], rows[..., 1:-1, :]), rows[..., 2:, :])
 
 
-def border_reach(streets: torch.Tensor, *, grad_steps: int = 16) -> torch.Tensor:
-    """How strongly each pixel connects to the tile border through streets: (B, 1, S, S) in [0, 1] -> same.
+def reach(streets: torch.Tensor, seed: torch.Tensor, *, grad_steps: int = 16) -> torch.Tensor:
+    """How strongly each pixel connects to ``seed`` (same shape, {0, 1}) through streets, in [0, 1].
 
-    The grey-scale reconstruction by dilation (8-connected) of ``streets`` from its
-    values on the border, i.e. ``skimage.morphology.reconstruction(seed, streets)``
-    per image, with ``seed`` = ``streets`` on the border and 0 inside: the value of
-    a pixel is the weakest street value on its strongest path to the border.
-    Written here because skimage's has no gradient. It is iterated to convergence
-    without a graph, then ``grad_steps`` more steps are taken with one: on a
-    broken street the gradient reaches the gap's pixels (the bottleneck) from up
-    to ``grad_steps`` px away; backpropagating through every step cost 3x a
-    training step.
+    The grey-scale reconstruction by dilation (8-connected) of ``streets * seed``
+    under ``streets`` (``skimage.morphology.reconstruction``, which has no
+    gradient): the weakest street value on a pixel's strongest path to the seed.
+    Iterated to convergence without a graph, then ``grad_steps`` more steps with
+    one: on a broken street the gradient reaches the gap's pixels (the
+    bottleneck) from up to ``grad_steps`` px away; backpropagating through every
+    step cost 3x a training step.
     """
-    seed = torch.zeros_like(streets)
-    for edge in (seed[..., 0, :], seed[..., -1, :], seed[..., :, 0], seed[..., :, -1]):
-        edge.fill_(1.0)
     seed = seed * streets
     with torch.no_grad():
-        reach = seed.detach()
+        reached = seed.detach()
         while True:
-            step = torch.minimum(dilate(reach), streets.detach())
-            if torch.equal(step, reach):
+            step = torch.minimum(dilate(reached), streets.detach())
+            if torch.equal(step, reached):
                 break
-            reach = step
+            reached = step
     if streets.requires_grad:
-        reach = torch.maximum(reach, seed)
+        reached = torch.maximum(reached, seed)
         for _ in range(grad_steps):
-            reach = torch.minimum(dilate(reach), streets)
-    return reach
+            reached = torch.minimum(dilate(reached), streets)
+    return reached
+
+
+def border_reach(streets: torch.Tensor) -> torch.Tensor:
+    """:func:`reach` from the tile border: (B, 1, S, S) in [0, 1] -> same."""
+    border = torch.zeros_like(streets)
+    for edge in (border[..., 0, :], border[..., -1, :], border[..., :, 0], border[..., :, -1]):
+        edge.fill_(1.0)
+    return reach(streets, border)
+
+
+def street_pixel_reach(streets: torch.Tensor) -> torch.Tensor:
+    """:func:`reach` from one street pixel per image (value > 0.5), drawn at random: (B, 1, S, S) -> same.
+
+    Unlike reach from the border, this cannot be gamed by stubs on the border:
+    only a network in one piece lights up whole. An image without street pixels
+    gets an all-zero map.
+    """
+    weights = (streets.detach() > 0.5).flatten(1).float()
+    empty = weights.sum(dim=1) == 0
+    weights[empty] = 1.0
+    pick = torch.multinomial(weights, 1)  # torch's global generator: the run's seed fixes the picks
+    seed = torch.zeros_like(weights).scatter_(1, pick, 1.0)
+    seed[empty] = 0.0
+    return reach(streets, seed.view_as(streets))
 
 
 class MultiScale(nn.Module):
@@ -134,6 +155,8 @@ class FeatureMatching(nn.Module):
 class BorderReach(nn.Module):
     """The profile's D with a second input channel: :func:`border_reach` of the street image, in [-1, 1]."""
 
+    channel = staticmethod(border_reach)
+
     def __init__(self, feature_channels, options, tile_size_px):
         super().__init__()
         self.d = define_discriminator(feature_channels, options, tile_size_px)
@@ -146,11 +169,17 @@ class BorderReach(nn.Module):
         self.d.down[0][0] = spectral_norm(wider) if options.norm == "spectral" else wider
 
     def forward(self, y, features):
-        reach = border_reach((y.float() + 1) / 2)
-        return self.d(torch.cat([y, 2 * reach - 1], dim=1), features)
+        reached = self.channel((y.float() + 1) / 2)
+        return self.d(torch.cat([y, 2 * reached - 1], dim=1), features)
 
 
-VARIANTS = ("multiscale", "feature-matching", "overlapping-patches", "border-reach")
+class PixelReach(BorderReach):
+    """The profile's D with a second input channel: :func:`street_pixel_reach` of the street image, in [-1, 1]."""
+
+    channel = staticmethod(street_pixel_reach)
+
+
+VARIANTS = ("multiscale", "feature-matching", "overlapping-patches", "border-reach", "pixel-reach")
 
 
 @contextlib.contextmanager
@@ -176,7 +205,7 @@ def variant(name: str, fm_weight: float):
     if name == "overlapping-patches":
         yield  # a profile option, set in main
         return
-    factory = {"multiscale": MultiScale, "border-reach": BorderReach}[name]
+    factory = {"multiscale": MultiScale, "border-reach": BorderReach, "pixel-reach": PixelReach}[name]
     with mock.patch.object(train, "define_discriminator", factory):
         yield
 
