@@ -51,7 +51,7 @@ class Discriminator(nn.Module):
         super().__init__()
         check_discriminator(options, tile_size_px)
         self.patch_px = options.patch_px
-        self.stride_px = options.patch_stride_px or options.patch_px
+        self.stride_px = options.stride_px
         self.scores = options.scores
         w = widths(options.width, options.max_width, N_DOWN - 1)
         block_norm = "none" if options.norm == "spectral" else options.norm
@@ -109,7 +109,7 @@ def check_discriminator(options: DiscriminatorOptions, tile_size_px: int) -> Non
             f"discriminator: patch_px must be a multiple of {SCALE}, at least {2 * SCALE}, and divide "
             f"tile_size_px ({tile_size_px}), got {p}"
         )
-    stride = options.patch_stride_px or p
+    stride = options.stride_px
     if stride < SCALE or stride % SCALE or stride > p or (tile_size_px - p) % stride:
         raise StreetlibError(
             f"discriminator: patch_stride_px must be a multiple of {SCALE}, at most patch_px ({p}), and step "

@@ -121,6 +121,11 @@ class DiscriminatorOptions:
     scores: Literal["patch", "position"] = "patch"  # one score per patch, or per 1/8-resolution position in it
     input_noise: float = 0.0  # std of Gaussian noise on D's inputs while training (instance noise); 0 = paper
 
+    @property
+    def stride_px(self) -> int:
+        """Distance between neighbouring patches in px (``patch_stride_px``, 0 meaning ``patch_px``)."""
+        return self.patch_stride_px or self.patch_px
+
 
 # ----------------------------------------------------------------- training
 
