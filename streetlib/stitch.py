@@ -14,10 +14,12 @@ So a region is computed in three stages, each exact:
 1. the encoder, tile by tile, with a halo wider than its receptive field
    (its BatchNorm is in eval mode, a per-pixel affine map, so a tile's core
    is what one pass would give);
-2. G's trunk (input layer, downsampling and residual blocks) in one pass
-   over the region: it runs at 1/step resolution, so it is small;
+2. G's condition maps (SPADE generators only) and trunk (input layer,
+   downsampling and residual blocks) in one pass over the region: they run at
+   1/8 and 1/step resolution, so they are small;
 3. G's head (upsampling blocks, output layer) tile by tile, with a halo
-   wider than its receptive field.
+   wider than its receptive field (which includes the resizing of the
+   condition maps).
 
 Instance norm normalises every pixel with the mean and variance of the
 tile-sized window around it (:func:`local_moments`): sums over cells of
@@ -304,23 +306,26 @@ def generate_region(
     seed: int = 0,
     core_px: int = 512,
     progress: bool = False,
+    raw: bool = False,
 ) -> np.ndarray:
     """One street raster for an encoded region, computed tile by tile (see the module docstring).
 
     Parameters
     ----------
-    encoder, generator : the synthesizer's networks (eval mode; ``generator`` with ``trunk``,
-        ``head``, ``head_radius_px``, ``dropout_layers``, ``sampling``; ``encoder`` with ``radius_px``)
+    encoder, generator : the synthesizer's networks (eval mode; ``generator`` with ``condition_maps``,
+        ``trunk``, ``head``, ``head_radius_px``, ``dropout_layers``, ``sampling``; ``encoder`` with ``radius_px``)
     x : float32 (C, H, W) encoded conditions, H and W multiples of ``step_px``
     tile_px : the tile size G was trained on: the extent of instance-norm statistics
     step_px : pixels per element of G's trunk (8 * 2**down_blocks); also the statistics cell
     feature_scale : pixels per element of F_s (8)
     rate, where, seed : test-time dropout, as :func:`streetlib.synthesize.synthesize`
     core_px : tile core side in pixels (a multiple of ``step_px``): memory, not the result
+    raw : return G's float output instead of the rounded raster
 
     Returns
     -------
-    uint8 (H, W), 0..255, > 127 street (:func:`streetlib.encoding.target_to_streets`).
+    uint8 (H, W), 0..255, > 127 street (:func:`streetlib.encoding.target_to_streets`); with
+    ``raw``, float32 (H, W) in [-1, 1], >= 0 street.
     """
     height, width = x.shape[-2:]
     if height % step_px or width % step_px or core_px % step_px:
@@ -338,24 +343,30 @@ def generate_region(
                 ..., _scaled(cr, feature_scale, wr.start), _scaled(cc, feature_scale, wc.start)
             ]
         region.at((slice(0, height), slice(0, width)))
-        trunk = generator.trunk(features)
+        maps = generator.condition_maps(features)
+        trunk = generator.trunk(features, maps)
+
+        def head(wr: slice, wc: slice) -> torch.Tensor:
+            window_maps = None if maps is None else maps[..., _scaled(wr, feature_scale), _scaled(wc, feature_scale)]
+            return generator.head(trunk[..., _scaled(wr, step_px), _scaled(wc, step_px)], window_maps)
+
         head_tiles = tiles((height, width), core_px, _ceil_to(generator.head_radius_px(), step_px))
         passes = len(region.pending) if len(head_tiles) > 1 else 0
-        out = np.zeros((height, width), dtype=np.uint8)
+        out = np.zeros((height, width), dtype=np.float32 if raw else np.uint8)
         with tqdm(total=(passes + 1) * len(head_tiles), desc="tiles", unit="tile", disable=not progress) as bar:
             for layer in region.pending if passes else []:
                 region.collect(layer)
                 for wr, wc, cr, cc in head_tiles:
                     region.at((wr, wc), (cr, cc))
                     with contextlib.suppress(_Collected):
-                        generator.head(trunk[..., _scaled(wr, step_px), _scaled(wc, step_px)])
+                        head(wr, wc)
                     bar.update()
                 region.finish()
             for wr, wc, cr, cc in head_tiles:
                 region.at((wr, wc), (cr, cc))
-                y = generator.head(trunk[..., _scaled(wr, step_px), _scaled(wc, step_px)])
+                y = head(wr, wc)
                 core = y[0, :, cr.start - wr.start : cr.stop - wr.start, cc.start - wc.start : cc.stop - wc.start]
-                out[cr, cc] = target_to_streets(core)
+                out[cr, cc] = core[0].float().cpu().numpy() if raw else target_to_streets(core)
                 bar.update()
     return out
 

@@ -100,6 +100,27 @@ class Synthesizer:
         batch_size: int = 8,
     ) -> np.ndarray:
         """n street rasters for one condition set; see :func:`synthesize`."""
+        raw = self.generate(conditions, n=n, dropout=dropout, where=where, seed=seed, batch_size=batch_size)
+        return target_to_streets(raw.unsqueeze(1))
+
+    @torch.no_grad()
+    def generate(
+        self,
+        conditions: Any,
+        *,
+        n: int = 8,
+        dropout: float | None = DEFAULT_DROPOUT,
+        where: str | Sequence[str] = "all",
+        seed: int = 0,
+        batch_size: int = 8,
+    ) -> torch.Tensor:
+        """G's raw output for n samples, before rounding to a raster (arguments as :meth:`sample`).
+
+        Returns
+        -------
+        float32 CPU tensor (n, H, W) in [-1, 1]; >= 0 is street. :meth:`sample` is this
+        through :func:`streetlib.encoding.target_to_streets`.
+        """
         if n < 1:
             raise StreetlibError(f"n must be >= 1, got {n}")
         dropout = self.dropout_rate(dropout)
@@ -110,8 +131,8 @@ class Synthesizer:
         with self.generator.sampling(dropout, where if dropout > 0 else "none", rng):
             for start in range(0, n, batch_size):
                 count = min(batch_size, n - start)
-                out.append(target_to_streets(self.generator(features.expand(count, -1, -1, -1)).float()))
-        return np.concatenate(out)
+                out.append(self.generator(features.expand(count, -1, -1, -1)).float().squeeze(1).cpu())
+        return torch.cat(out)
 
 
 def load_synthesizer(checkpoint: str | Path, *, device: str | torch.device = "cpu", average: bool = True) -> Synthesizer:

@@ -43,10 +43,13 @@ class _CopyEncoder(nn.PixelUnshuffle):
 class _CopyStreets(nn.Module):
     """A stand-in generator: draws the streets it is given (population band = 255 on streets)."""
 
-    def trunk(self, f):
+    def condition_maps(self, f):
+        return None
+
+    def trunk(self, f, h=None):
         return f
 
-    def head(self, x):
+    def head(self, x, h=None):
         return torch.where(F.pixel_shuffle(x, 8)[:, 1:2] > 0.5, 1.0, -1.0)
 
     def head_radius_px(self):
@@ -122,27 +125,60 @@ def test_a_2x2_tile_region_stitches_without_border_artefacts(real_region):
         )
 
 
-def _random_synth(tile_size_px: int = 64, norm: str = "instance") -> Synthesizer:
-    """The sample profile's networks (G with six residual blocks), random weights."""
+def _random_synth(tile_size_px: int = 64, norm: str = "instance", conditioning: str = "input") -> Synthesizer:
+    """The sample profile's networks (G with six residual blocks), random weights.
+
+    Conv weights ~ N(0, 1/fan-in): with the training init (N(0, 0.02)) and BatchNorm's
+    initial running statistics every layer shrinks its input, G's output is ~1e-8
+    everywhere, and a comparison of tilings would compare zeros.
+    """
     profile = load_profile("configs/sample.yaml")
-    profile = profile.replace(tile_size_px=tile_size_px, generator=dataclasses.replace(profile.generator, norm=norm))
+    options = dataclasses.replace(profile.generator, norm=norm, conditioning=conditioning)
+    profile = profile.replace(tile_size_px=tile_size_px, generator=options)
     torch.manual_seed(0)
     encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, tile_size_px).encoder.eval()
     generator = define_generator(profile.autoencoder.feature_channels, profile.generator, tile_size_px).eval()
+    for module in [*encoder.modules(), *generator.modules()]:
+        if isinstance(module, nn.Conv2d):
+            nn.init.kaiming_normal_(module.weight, nonlinearity="linear")
     return Synthesizer(encoder, generator, profile, torch.device("cpu"), Path("random"))
 
 
-@pytest.mark.parametrize("norm, dropout", [("instance", 0.0), ("instance", 0.5), ("batch", 0.5)])
-def test_a_real_generator_tile_by_tile_equals_one_pass(real_region, norm, dropout):
+def _raw_region(synth: Synthesizer, region: RegionConditions, *, dropout: float, core_px: int) -> np.ndarray:
+    """G's float output over a region computed in tiles of ``core_px`` (before rounding to uint8)."""
+    from streetlib.design import encode_region
+    from streetlib.nn.autoencoder import SCALE
+    from streetlib.stitch import generate_region
+
+    rows, cols = region.shape
+    out = generate_region(
+        synth.encoder, synth.generator, encode_region(synth, region), tile_px=synth.profile.tile_size_px,
+        step_px=synth.step_px, feature_scale=SCALE, rate=dropout, core_px=core_px, raw=True,
+    )
+    return out[:rows, :cols]
+
+
+# float sums in another order (tile windows, float64 cell statistics) change G's output by ~1e-6;
+# far below what a tiling bug does (different statistics or masks change it by ~1e-1)
+TILING_ATOL = 1e-4
+
+
+@pytest.mark.parametrize("norm, dropout, conditioning", [
+    ("instance", 0.0, "input"), ("instance", 0.5, "input"), ("batch", 0.5, "input"),
+    ("instance", 0.5, "spade"), ("batch", 0.0, "spade"),
+])
+def test_a_real_generator_tile_by_tile_equals_one_pass(real_region, norm, dropout, conditioning):
     # G's receptive field (~300 px) is far wider than these 32-64 px tiles, and with instance
     # norm it has 22 norm layers: only local statistics and positional masks make tiles agree
-    synth = _random_synth(64, norm)
+    synth = _random_synth(64, norm, conditioning)
     region = dataclasses.replace(real_region, **{b: getattr(real_region, b)[:, :112] for b in ("landuse", "population", "elevation")})
-    one_pass = synthesize_region(synth, region, n=1, dropout=dropout, core_px=128, progress=False)[0]
+    one_pass = _raw_region(synth, region, dropout=dropout, core_px=128)
+    assert one_pass.std() > 10 * TILING_ATOL  # the comparison below has something to see
     for core_px in (64, 32):
-        tiled = synthesize_region(synth, region, n=1, dropout=dropout, core_px=core_px, progress=False)[0]
-        assert np.abs(tiled.astype(int) - one_pass).max() <= 1  # uint8 rounding of float sums in another order
-    assert one_pass.std() > 0
+        tiled = _raw_region(synth, region, dropout=dropout, core_px=core_px)
+        np.testing.assert_allclose(tiled, one_pass, rtol=0, atol=TILING_ATOL)
+    rounded = synthesize_region(synth, region, n=1, dropout=dropout, core_px=32, progress=False)[0]
+    assert rounded.shape == one_pass.shape and rounded.dtype == np.uint8
 
 
 def test_regions_smaller_than_a_tile_or_off_the_step_come_back_on_their_grid(real_region):
@@ -156,9 +192,10 @@ def test_regions_smaller_than_a_tile_or_off_the_step_come_back_on_their_grid(rea
 def test_a_tile_sized_region_is_the_plain_forward(real_region):
     # local statistics over a tile-sized region are the tile's instance-norm statistics
     synth = _random_synth(128)
-    region = synthesize_region(synth, real_region, n=1, dropout=0.0, core_px=64, progress=False)[0]
-    plain = synth.sample(real_region, n=1, dropout=0.0)[0]
-    assert np.abs(region.astype(int) - plain).max() <= 1
+    region = _raw_region(synth, real_region, dropout=0.0, core_px=64)
+    plain = synth.generate(real_region, n=1, dropout=0.0)[0].numpy()
+    assert plain.std() > 10 * TILING_ATOL
+    np.testing.assert_allclose(region, plain, rtol=0, atol=TILING_ATOL)
 
 
 def test_region_conditions_from_a_recipe_and_bbox_round_trip(tmp_path, tiny_osm_xml):

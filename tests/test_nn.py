@@ -22,6 +22,15 @@ TINY_G = GeneratorOptions(width=4, max_width=8, down_blocks=2, res_blocks=6,
 TINY_D = DiscriminatorOptions(width=2, max_width=4, patch_px=64, head_blocks=1)
 
 
+def _lively(module: torch.nn.Module) -> torch.nn.Module:
+    """Conv weights ~ N(0, 1/fan-in), so that a change of the input reaches the output by far more
+    than float noise (the training init, N(0, 0.02), shrinks it to ~1e-7 through a few layers)."""
+    for m in module.modules():
+        if isinstance(m, torch.nn.Conv2d):
+            torch.nn.init.kaiming_normal_(m.weight, nonlinearity="linear")
+    return module
+
+
 def test_shapes_512_to_64_to_512():
     torch.manual_seed(0)
     ae = define_autoencoder(3, TINY_AE, 512).eval()
@@ -83,7 +92,7 @@ def test_profile_typo_is_one_line(tmp_path):
 
 def test_patchgan_scores_each_patch_on_its_own():
     torch.manual_seed(0)
-    d = define_discriminator(3, dataclasses.replace(TINY_D, patch_px=16), 32).eval()
+    d = _lively(define_discriminator(3, dataclasses.replace(TINY_D, patch_px=16), 32).eval())
     y, f = torch.rand(1, 1, 32, 32), torch.rand(1, 3, 4, 4)
     with torch.no_grad():
         before = d(y, f)
@@ -93,24 +102,26 @@ def test_patchgan_scores_each_patch_on_its_own():
         f2 = f.clone()
         f2[..., 2:, :2] = 0  # change the F_s of the bottom-left patch only
         cond = d(y, f2)
-    changed = (before != after)[0, 0]
+    # a patch's score moves by ~1e-1 when its input changes, by float noise at most when it does not
+    changed = ((before - after).abs() > 1e-5)[0, 0]
     assert changed.tolist() == [[False, True], [False, False]]
-    assert (before != cond)[0, 0].tolist() == [[False, False], [True, False]]
+    assert ((before - cond).abs() > 1e-5)[0, 0].tolist() == [[False, False], [True, False]]
 
 
 def test_overlapping_patches_score_the_seams_between_patches():
     torch.manual_seed(0)
-    tiled = define_discriminator(3, dataclasses.replace(TINY_D, patch_px=16), 32).eval()
+    tiled = _lively(define_discriminator(3, dataclasses.replace(TINY_D, patch_px=16), 32).eval())
     overlapping = define_discriminator(3, dataclasses.replace(TINY_D, patch_px=16, patch_stride_px=8), 32).eval()
     overlapping.load_state_dict(tiled.state_dict())  # the stride is not a weight: same D, more patches
     y, f = torch.rand(1, 1, 32, 32), torch.rand(1, 3, 4, 4)
     with torch.no_grad():
         scores = overlapping(y, f)
         assert scores.shape == (1, 1, 3, 3)
-        assert torch.equal(scores[..., ::2, ::2], tiled(y, f))  # the tiling patches are among them
+        # the tiling patches are among them (scored in a batch of 9 patches instead of 4: float noise apart)
+        torch.testing.assert_close(scores[..., ::2, ::2], tiled(y, f), rtol=0, atol=1e-6)
         y2 = y.clone()
         y2[..., 14:18, 14:18] = 0  # a change where the four tiling patches meet
-        changed = (overlapping(y2, f) != scores)[0, 0]
+        changed = ((overlapping(y2, f) - scores).abs() > 1e-5)[0, 0]
     assert changed[1, 1]  # the centre patch holds the whole change; the tiling patches each see a quarter
 
 
@@ -190,7 +201,7 @@ def test_spectral_discriminator_bounds_every_conv_and_round_trips(tmp_path):
     again.load_state_dict(torch.load(tmp_path / "d.pt", weights_only=True))
     d.eval(), again.eval()
     with torch.no_grad():
-        assert torch.equal(d(y, f), again(y, f))
+        torch.testing.assert_close(d(y, f), again(y, f), rtol=0, atol=1e-6)
 
 
 def test_profile_extends_another_and_overrides_only_what_it_names(tmp_path):
@@ -205,3 +216,46 @@ def test_profile_extends_another_and_overrides_only_what_it_names(tmp_path):
     (tmp_path / "base.yaml").write_text("extends: sub/child.yaml\nname: base\n")
     with pytest.raises(StreetlibError, match="leads back to itself"):
         load_profile(tmp_path / "sub" / "child.yaml")
+
+
+def _two_levels(g: torch.nn.Module) -> tuple[torch.Tensor, torch.Tensor]:
+    """G's output for one F_s pattern shifted by -0.5 and by +0.5 over the whole tile, same dropout masks.
+
+    The pattern gives every layer some spatial variance: on an exactly uniform input, instance
+    norm divides float rounding noise by sqrt(eps) and would compare noise with noise.
+    """
+    pattern = 0.3 * torch.rand(1, 3, 8, 8, generator=torch.Generator().manual_seed(1))
+    out = []
+    for level in (-0.5, 0.5):
+        with torch.no_grad(), g.sampling(0.5, "all", torch.Generator().manual_seed(0)):
+            out.append(g(pattern + level))
+    return out[0], out[1]
+
+
+@pytest.mark.parametrize("norm", ["instance", "batch"])
+def test_spade_generator_draws_differently_when_a_uniform_condition_changes(norm):
+    # the same ground under two uniform conditions (say all water vs all dense housing)
+    options = dataclasses.replace(TINY_G, down_blocks=1, conditioning="spade", condition_channels=8, norm=norm)
+    torch.manual_seed(0)
+    a, b = _two_levels(_lively(define_generator(3, options, 64)).eval())
+    assert (a - b).abs().mean() > 1e-2
+
+
+def test_instance_norm_without_spade_cannot_tell_uniform_conditions_apart():
+    # why the SPADE option exists: the first instance norm subtracts a level shared by the whole tile
+    options = dataclasses.replace(TINY_G, down_blocks=1, norm="instance")
+    torch.manual_seed(0)
+    a, b = _two_levels(_lively(define_generator(3, options, 64)).eval())
+    torch.testing.assert_close(a, b, rtol=0, atol=1e-4)
+
+
+def test_spade_starts_as_the_plain_normalisation():
+    from streetlib.nn.blocks import SPADE
+
+    options = dataclasses.replace(TINY_G, down_blocks=1, conditioning="spade", condition_channels=8)
+    g = define_generator(3, options, 64)
+    layers = [m for m in g.modules() if isinstance(m, SPADE)]
+    assert len(layers) == 2 * options.res_blocks + 4  # two per residual block, one per upsampling block
+    assert all(not m.modulation.weight.any() and not m.modulation.bias.any() for m in layers)
+    with pytest.raises(StreetlibError, match="conditioning must be"):
+        define_generator(3, dataclasses.replace(options, conditioning="film"), 64)

@@ -6,6 +6,7 @@ import rasterio
 import torch
 
 from streetlib.dataset import read_tile
+from streetlib.encoding import target_to_streets
 from streetlib.errors import StreetlibError
 from streetlib.synthesize import (
     diversity,
@@ -44,26 +45,29 @@ def test_samples_shape_and_range(run, tile):
 def test_same_seed_same_samples_different_seeds_differ(run, tile):
     _, checkpoint = run
     synth = load_synthesizer(checkpoint)
-    a = synth.sample(tile, n=4, dropout=0.95, seed=1)
-    b = synth.sample(tile, n=4, dropout=0.95, seed=1)
-    c = synth.sample(tile, n=4, dropout=0.95, seed=2)
-    assert np.array_equal(a, b)
-    assert not np.array_equal(a, c)
-    assert not np.array_equal(a[0], a[1])  # the n samples of one call differ too
+    a = synth.generate(tile, n=4, dropout=0.95, seed=1)
+    b = synth.generate(tile, n=4, dropout=0.95, seed=1)
+    c = synth.generate(tile, n=4, dropout=0.95, seed=2)
+    # one seed, one sequence of masks: the same computation, so the same bits (one process)
+    assert torch.equal(a, b)
+    # G's raw output, not the rounded raster: a barely trained G can round to one grey either way
+    assert (a - c).abs().max() > 1e-3
+    assert (a[0] - a[1]).abs().max() > 1e-3  # the n samples of one call differ too
+    np.testing.assert_array_equal(synth.sample(tile, n=4, dropout=0.95, seed=1), target_to_streets(a.unsqueeze(1)))
 
 
 def test_dropout_zero_is_deterministic(run, tile):
     _, checkpoint = run
     synth = load_synthesizer(checkpoint)
-    a = synth.sample(tile, n=3, dropout=0.0, seed=1)
-    b = synth.sample(tile, n=3, dropout=0.0, seed=2)
-    assert np.array_equal(a, b) and all(np.array_equal(a[0], s) for s in a)
-    assert pairwise_disagreement(a) == 0.0
+    a = synth.generate(tile, n=3, dropout=0.0, seed=1)
+    b = synth.generate(tile, n=3, dropout=0.0, seed=2)
+    # no mask is drawn at rate 0; the three samples are one batch, so compare with a tolerance
+    torch.testing.assert_close(a, b, rtol=0, atol=1e-6)
+    for sample in a:
+        torch.testing.assert_close(sample, a[0], rtol=0, atol=1e-6)
 
 
 def test_only_dropout_is_random_batchnorm_stays_in_eval(run, tile):
-    from streetlib.encoding import target_to_streets
-
     _, checkpoint = run
     synth = load_synthesizer(checkpoint)
     before = {k: v.clone() for k, v in synth.generator.state_dict().items()}
@@ -73,21 +77,21 @@ def test_only_dropout_is_random_batchnorm_stays_in_eval(run, tile):
     for key, value in synth.generator.state_dict().items():
         assert torch.equal(value, before[key]), key  # running statistics unchanged
     assert not synth.generator.training
-    # dropout 0 is exactly the eval-mode network
+    # dropout 0 is the eval-mode network
     with torch.no_grad():
         x = synth.encode(tile).unsqueeze(0)
-        plain = target_to_streets(synth.generator(synth.encoder(x)))
-    assert np.array_equal(synth.sample(tile, n=1, dropout=0.0)[0], plain[0])
+        plain = synth.generator(synth.encoder(x))[:, 0]
+    torch.testing.assert_close(synth.generate(tile, n=1, dropout=0.0), plain, rtol=0, atol=1e-6)
 
 
 def test_where_selects_blocks(run, tile):
     _, checkpoint = run
     synth = load_synthesizer(checkpoint)
-    texture = synth.sample(tile, n=2, dropout=0.9, where="texture", seed=0)
-    structure = synth.sample(tile, n=2, dropout=0.9, where="structure", seed=0)
-    listed = synth.sample(tile, n=2, dropout=0.9, where=["up3"], seed=0)  # a block not trained with dropout
-    assert not np.array_equal(texture, structure)
-    assert not np.array_equal(listed[0], listed[1])
+    texture = synth.generate(tile, n=2, dropout=0.9, where="texture", seed=0)
+    structure = synth.generate(tile, n=2, dropout=0.9, where="structure", seed=0)
+    listed = synth.generate(tile, n=2, dropout=0.9, where=["up3"], seed=0)  # a block not trained with dropout
+    assert (texture - structure).abs().max() > 1e-3
+    assert (listed[0] - listed[1]).abs().max() > 1e-3
     with pytest.raises(StreetlibError, match="unknown generator blocks"):
         synth.sample(tile, n=2, where=["res7"])
     with pytest.raises(StreetlibError, match="dropout rate"):
@@ -147,4 +151,5 @@ def test_dropout_none_samples_at_the_training_rate(run, tile):
     synth = load_synthesizer(checkpoint)
     rate = synth.profile.generator.train_dropout
     assert rate > 0 and synth.dropout_rate(None) == rate and synth.dropout_rate(0.9) == 0.9
-    assert np.array_equal(synth.sample(tile, n=2, dropout=None, seed=3), synth.sample(tile, n=2, dropout=rate, seed=3))
+    # one computation either way (same rate, seed and masks): the same bits in one process
+    assert torch.equal(synth.generate(tile, n=2, dropout=None, seed=3), synth.generate(tile, n=2, dropout=rate, seed=3))

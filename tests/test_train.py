@@ -165,7 +165,8 @@ def test_synthesis_uses_the_moving_average_of_g_when_trained_with_one(data, tmp_
         assert torch.equal(param, averaged[name]), name
     for name, param in plain.generator.state_dict().items():
         assert torch.equal(param, last[name]), name
-    assert (default.sample(cond, n=1, dropout=0) != plain.sample(cond, n=1, dropout=0)).any()
+    # and it draws with them: G's raw output, not a raster a barely trained G rounds to one grey
+    assert (default.generate(cond, n=1, dropout=0) - plain.generate(cond, n=1, dropout=0)).abs().max() > 1e-6
 
 
 def test_moving_average_decay_is_validated(data, tmp_path):

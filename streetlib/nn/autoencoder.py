@@ -109,7 +109,7 @@ def init_weights(module: nn.Module, gain: float = 0.02) -> nn.Module:
             nn.init.normal_(m.parametrizations.weight.original if parametrized else m.weight, 0.0, gain)
             if m.bias is not None:
                 nn.init.zeros_(m.bias)
-        elif isinstance(m, nn.BatchNorm2d):
+        elif isinstance(m, nn.BatchNorm2d) and m.affine:
             nn.init.normal_(m.weight, 1.0, gain)
             nn.init.zeros_(m.bias)
     return module

@@ -9,6 +9,10 @@ residual blocks with a dropout layer (its Fig. 2c). Blocks here:
 - :class:`ResBlock`: x + (ConvBNReLU -> dropout -> conv -> BN)(x)
 - :class:`ControlledDropout`: the dropout layer of the last two, whose rate
   and on/off state synthesis can change after training.
+- :class:`ConditionMaps`, :class:`SPADE`, :class:`SPADEResBlock`,
+  :class:`SPADEUpBlock`: spatially-adaptive normalisation (Park et al. 2019),
+  which re-injects F_s after every normalisation so that conditions that are
+  the same all over a tile survive it (see :class:`SPADE`).
 
 Upsampling is nearest-neighbour + 3x3 conv rather than a transposed conv
 because transposed convs leave a checkerboard pattern that is very visible on
@@ -150,3 +154,101 @@ def norm_layer(norm: str, channels: int) -> list[nn.Module]:
 def widths(base: int, maximum: int, n: int) -> list[int]:
     """Channel counts ``base * 2**i`` capped at ``maximum``, for i = 0..n."""
     return [min(base * 2**i, maximum) for i in range(n + 1)]
+
+
+# --------------------------------------------------------------------------- spatially-adaptive normalisation
+
+
+def resize_to(maps: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
+    """``maps`` (B, C, h, w) at the spatial size of ``like``: bilinear up, mean-pooled down, or as is.
+
+    Downsampling needs an integer factor (G's layers are F_s's size times a power of two).
+    """
+    h, w = maps.shape[-2:]
+    height, width = like.shape[-2:]
+    if (height, width) == (h, w):
+        return maps
+    if height < h:
+        return F.avg_pool2d(maps, kernel_size=(h // height, w // width))
+    return F.interpolate(maps, size=(height, width), mode="bilinear", align_corners=False)
+
+
+class ConditionMaps(nn.Sequential):
+    """F_s (B, C_f, S/8, S/8) -> hidden condition maps (B, hidden, S/8, S/8), >= 0.
+
+    Computed once per forward at F_s's resolution and shared by every :class:`SPADE`
+    layer (each adds only a 1x1 conv): the maps cost a small fraction of G, while
+    SPADE's own design (two 3x3 convs per layer at the layer's resolution) would cost
+    several times G at full resolution.
+    """
+
+    def __init__(self, feature_channels: int, hidden: int):
+        super().__init__(
+            nn.Conv2d(feature_channels, hidden, 3, padding=1, padding_mode="reflect"),
+            nn.ReLU(inplace=True),
+            nn.Conv2d(hidden, hidden, 3, padding=1, padding_mode="reflect"),
+            nn.ReLU(inplace=True),
+        )
+
+    #: how far one output element reaches into F_s, in F_s elements (two 3x3 convs)
+    radius = 2
+
+
+class SPADE(nn.Module):
+    """Spatially-adaptive normalisation: ``norm(x) * (1 + gamma(h)) + beta(h)``, per pixel.
+
+    ``norm`` has no affine parameters of its own (instance or batch statistics, or
+    none); gamma and beta come from the condition maps ``h`` (:class:`ConditionMaps`)
+    by a 1x1 conv, resized to x. Instance norm alone subtracts each channel's mean
+    over the tile, so a condition that is the same all over a tile (water, or
+    sparse residential land everywhere) is zero after the first layer and cannot
+    change what G draws; here it comes back as beta(h) after every normalisation.
+    :func:`~streetlib.nn.generator.define_generator` starts gamma and beta at zero, so
+    that at initialisation SPADE is the plain normalisation.
+    """
+
+    def __init__(self, channels: int, hidden: int, *, norm: str = "instance"):
+        super().__init__()
+        if norm == "batch":
+            self.norm: nn.Module = nn.BatchNorm2d(channels, affine=False)
+        elif norm == "instance":
+            self.norm = nn.InstanceNorm2d(channels, affine=False)
+        elif norm == "none":
+            self.norm = nn.Identity()
+        else:
+            raise ValueError(f"norm must be batch, instance or none, got {norm!r}")
+        self.modulation = nn.Conv2d(hidden, 2 * channels, 1)
+
+    def forward(self, x: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
+        gamma, beta = resize_to(self.modulation(h), x).chunk(2, dim=1)
+        return self.norm(x) * (1.0 + gamma) + beta
+
+
+class SPADEResBlock(nn.Module):
+    """:class:`ResBlock` with :class:`SPADE` normalisation: x + SPADE(conv(dropout(ReLU(SPADE(conv(x), h)))), h)."""
+
+    def __init__(self, channels: int, hidden: int, dropout: float = 0.0, *, norm: str = "instance"):
+        super().__init__()
+        self.conv1 = nn.Conv2d(channels, channels, 3, padding=1, bias=False, padding_mode="reflect")
+        self.norm1 = SPADE(channels, hidden, norm=norm)
+        self.dropout = ControlledDropout(dropout)
+        self.conv2 = nn.Conv2d(channels, channels, 3, padding=1, bias=False, padding_mode="reflect")
+        self.norm2 = SPADE(channels, hidden, norm=norm)
+
+    def forward(self, x: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
+        y = self.dropout(F.relu(self.norm1(self.conv1(x), h)))
+        return x + self.norm2(self.conv2(y), h)
+
+
+class SPADEUpBlock(nn.Module):
+    """:class:`UpBlock` with :class:`SPADE`: nearest x2 -> 3x3 conv -> SPADE -> ReLU -> dropout."""
+
+    def __init__(self, in_channels: int, out_channels: int, hidden: int, dropout: float = 0.0, *, norm: str = "instance"):
+        super().__init__()
+        self.conv = nn.Conv2d(in_channels, out_channels, 3, padding=1, bias=False, padding_mode="reflect")
+        self.norm = SPADE(out_channels, hidden, norm=norm)
+        self.dropout = ControlledDropout(dropout)
+
+    def forward(self, x: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
+        x = self.conv(F.interpolate(x, scale_factor=2.0, mode="nearest"))
+        return self.dropout(F.relu(self.norm(x, h)))

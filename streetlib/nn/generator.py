@@ -12,6 +12,14 @@ Block names (used by ``synthesize(where=...)``): residual blocks ``res0``,
 ``GeneratorOptions.dropout_res_blocks`` / ``dropout_up_blocks`` are active
 while training (rate ``train_dropout``), the others have rate 0 until
 synthesis turns them on.
+
+Conditioning (``GeneratorOptions.conditioning``): ``input`` is the paper's, F_s
+enters G only at its input layer; ``spade`` also re-injects F_s after every
+normalisation of the residual and upsampling blocks (:class:`~streetlib.nn.blocks.SPADE`),
+from condition maps computed once at F_s's resolution (:meth:`Generator.condition_maps`).
+With instance norm, ``input`` cannot tell two tiles apart whose conditions are
+uniform (all water, all dense housing): the first normalisation subtracts the
+level that distinguishes them.
 """
 
 from __future__ import annotations
@@ -24,7 +32,18 @@ from torch import nn
 
 from streetlib.errors import StreetlibError
 from streetlib.nn.autoencoder import SCALE, check_tile_size
-from streetlib.nn.blocks import ControlledDropout, ConvBNReLU, DownBlock, ResBlock, UpBlock, widths
+from streetlib.nn.blocks import (
+    SPADE,
+    ConditionMaps,
+    ControlledDropout,
+    ConvBNReLU,
+    DownBlock,
+    ResBlock,
+    SPADEResBlock,
+    SPADEUpBlock,
+    UpBlock,
+    widths,
+)
 from streetlib.nn.options import GeneratorOptions
 
 #: the upsampling blocks beyond F_s's resolution: 1/8 -> 1
@@ -32,7 +51,12 @@ N_UP_TO_TILE = 3
 
 
 class Generator(nn.Module):
-    """(B, C_f, S/8, S/8) F_s -> (B, 1, S, S) in [-1, 1] (tanh)."""
+    """(B, C_f, S/8, S/8) F_s -> (B, 1, S, S) in [-1, 1] (tanh).
+
+    ``forward(f)`` is ``head(trunk(f, h), h)`` with ``h = condition_maps(f)`` (``None``
+    for the paper's conditioning at the input only); region synthesis
+    (:mod:`streetlib.stitch`) runs the three parts separately.
+    """
 
     def __init__(self, feature_channels: int, options: GeneratorOptions, tile_size_px: int):
         super().__init__()
@@ -42,17 +66,21 @@ class Generator(nn.Module):
         up_widths = w[::-1] + [max(options.width // 2**k, options.min_width) for k in range(1, N_UP_TO_TILE + 1)]
         p = options.train_dropout
         norm = options.norm
+        res_rate = [p if i in options.dropout_res_blocks else 0.0 for i in range(options.res_blocks)]
+        up_rate = [p if i in options.dropout_up_blocks else 0.0 for i in range(d + N_UP_TO_TILE)]
+        self.spade = options.conditioning == "spade"
         self.input = ConvBNReLU(feature_channels, w[0], 7, norm=norm)
         self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1], norm=norm) for i in range(d)))
-        self.res = nn.Sequential(
-            *(ResBlock(w[-1], p if i in options.dropout_res_blocks else 0.0, norm=norm) for i in range(options.res_blocks))
-        )
-        self.up = nn.Sequential(
-            *(
-                UpBlock(up_widths[i], up_widths[i + 1], p if i in options.dropout_up_blocks else 0.0, norm=norm)
-                for i in range(d + N_UP_TO_TILE)
+        if self.spade:
+            hidden = options.condition_channels
+            self.conditions = ConditionMaps(feature_channels, hidden)
+            self.res = nn.ModuleList(SPADEResBlock(w[-1], hidden, rate, norm=norm) for rate in res_rate)
+            self.up = nn.ModuleList(
+                SPADEUpBlock(up_widths[i], up_widths[i + 1], hidden, rate, norm=norm) for i, rate in enumerate(up_rate)
             )
-        )
+        else:
+            self.res = nn.Sequential(*(ResBlock(w[-1], rate, norm=norm) for rate in res_rate))
+            self.up = nn.Sequential(*(UpBlock(up_widths[i], up_widths[i + 1], rate, norm=norm) for i, rate in enumerate(up_rate)))
         self.output = nn.Sequential(
             nn.Conv2d(up_widths[-1], 1, 7, padding=3, padding_mode="reflect"),
             nn.Tanh(),
@@ -61,25 +89,45 @@ class Generator(nn.Module):
         self.texture_blocks = tuple(f"up{i}" for i in sorted(options.dropout_up_blocks))
 
     def forward(self, f: torch.Tensor) -> torch.Tensor:
-        return self.head(self.trunk(f))
+        h = self.condition_maps(f)
+        return self.head(self.trunk(f, h), h)
 
-    def trunk(self, f: torch.Tensor) -> torch.Tensor:
+    def condition_maps(self, f: torch.Tensor) -> torch.Tensor | None:
+        """F_s -> the maps every SPADE layer reads, (B, condition_channels, S/8, S/8); ``None`` without SPADE."""
+        return self.conditions(f) if self.spade else None
+
+    def trunk(self, f: torch.Tensor, h: torch.Tensor | None = None) -> torch.Tensor:
         """F_s -> the residual blocks' output, (B, max width, S/step, S/step); step = 8 * 2**down_blocks."""
-        return self.res(self.down(self.input(f)))
+        x = self.down(self.input(f))
+        if not self.spade:
+            return self.res(x)
+        for block in self.res:
+            x = block(x, h)
+        return x
 
-    def head(self, x: torch.Tensor) -> torch.Tensor:
-        """The trunk's output -> street raster (B, 1, S, S) in [-1, 1]: the upsampling blocks and output layer."""
-        return self.output(self.up(x))
+    def head(self, x: torch.Tensor, h: torch.Tensor | None = None) -> torch.Tensor:
+        """The trunk's output -> street raster (B, 1, S, S) in [-1, 1]: the upsampling blocks and output layer.
+
+        ``h``: the condition maps of the same ground (SPADE only), at F_s's resolution.
+        """
+        if not self.spade:
+            return self.output(self.up(x))
+        for block in self.up:
+            x = block(x, h)
+        return self.output(x)
 
     def head_radius_px(self) -> int:
-        """How far, in output pixels, one output pixel of :meth:`head` sees into its input.
+        """How far, in output pixels, one output pixel of :meth:`head` sees into its inputs.
 
         Upsampling block ``i`` convolves at 1/2**(n_up - 1 - i) of the output
         resolution, so its k x k conv reaches ``k // 2`` elements of that size.
+        With SPADE, the bilinear resizing of the condition maps reaches one more
+        element of F_s (8 px).
         """
         n_up = len(self.up)
-        radius = sum(block.conv[0].kernel_size[0] // 2 * 2 ** (n_up - 1 - i) for i, block in enumerate(self.up))
-        return radius + self.output[0].kernel_size[0] // 2
+        convs = [next(m for m in block.modules() if isinstance(m, nn.Conv2d)) for block in self.up]
+        radius = sum(conv.kernel_size[0] // 2 * 2 ** (n_up - 1 - i) for i, conv in enumerate(convs))
+        return radius + self.output[0].kernel_size[0] // 2 + (SCALE if self.spade else 0)
 
     def dropout_layers(self) -> dict[str, ControlledDropout]:
         """Block name (``res0``..., ``up0``...) -> its dropout layer."""
@@ -154,10 +202,20 @@ def check_generator(options: GeneratorOptions, tile_size_px: int) -> None:
         raise StreetlibError(f"generator: dropout_up_blocks {bad} out of range 0..{n_up - 1} ({n_up} upsampling blocks)")
     if not 0.0 <= options.train_dropout < 1.0:
         raise StreetlibError(f"generator: train_dropout must be in [0, 1), got {options.train_dropout}")
+    if options.conditioning not in ("input", "spade") or options.condition_channels < 1:
+        raise StreetlibError(
+            f"generator: conditioning must be input or spade and condition_channels >= 1, got "
+            f"{options.conditioning!r} and {options.condition_channels}"
+        )
 
 
 def define_generator(feature_channels: int, options: GeneratorOptions, tile_size_px: int) -> Generator:
     """The generator of a profile, weights initialised as DCGAN/pix2pix (N(0, 0.02))."""
     from streetlib.nn.autoencoder import init_weights
 
-    return init_weights(Generator(feature_channels, options, tile_size_px))
+    generator = init_weights(Generator(feature_channels, options, tile_size_px))
+    for module in generator.modules():
+        if isinstance(module, SPADE):  # modulation starts at zero: SPADE starts as the plain norm
+            nn.init.zeros_(module.modulation.weight)
+            nn.init.zeros_(module.modulation.bias)
+    return generator

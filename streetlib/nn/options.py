@@ -100,6 +100,8 @@ class GeneratorOptions:
     train_dropout: float = 0.5  # paper (commented-out training text): 0.5
     norm: Literal["batch", "instance", "none"] = "batch"  # paper: conv-BatchNorm-ReLU blocks
     min_width: int = 8  # narrowest upsampling block (the full-resolution blocks halve the width down to this)
+    conditioning: Literal["input", "spade"] = "input"  # paper: F_s at the input only; spade: after every norm too
+    condition_channels: int = 32  # spade only: channels of the condition maps shared by the SPADE layers
 
 
 @dataclasses.dataclass(frozen=True)
