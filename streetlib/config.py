@@ -169,7 +169,9 @@ class Split:
     default four tile extents) to test; ``method: strips`` sends one end of
     each area to test, for areas only a few tiles across; ``method: areas``
     sends every tile of the areas named in ``test_areas`` to test (a held-out
-    city: nothing of it is seen in training), ``test_fraction`` unused. Train
+    city: nothing of it is seen in training), ``test_fraction`` unused, and every
+    tile of the areas in ``validation_areas`` to ``val`` (for model selection and
+    early stopping, so that the test areas stay unused for any choice). Train
     tiles that overlap a test tile are set aside as ``buffer``, so no ground
     leaks across.
     """
@@ -179,6 +181,7 @@ class Split:
     block_size_m: float | None = None
     seed: int = 0
     test_areas: tuple[str, ...] = ()
+    validation_areas: tuple[str, ...] = ()  # method "areas" only
 
 
 @dataclasses.dataclass(frozen=True)
@@ -197,6 +200,7 @@ class Recipe:
     min_street_fraction: float = 0.0  # tiles with fewer street pixels are skipped
     min_population_density: float = 0.0  # persons/km², tile mean; skips unpopulated tiles
     floor_area_per_person_m2: float = 40.0  # population proxy from residential floor area
+    built_up_reach_m: float = 25.0  # unmapped land this close to a building takes the land use it implies; 0: off
     split: Split = Split()
     target_tiles: int | None = None  # a tile count to compare the build with (e.g. the paper's 2586)
     source_path: str = ""  # filled in by load_recipe: where the recipe came from
@@ -209,6 +213,8 @@ class Recipe:
             raise StreetlibError(f"resolution_m must be positive, got {self.resolution_m}")
         if self.stride_px is not None and not 0 < self.stride_px:
             raise StreetlibError(f"stride_px must be positive, got {self.stride_px}")
+        if self.built_up_reach_m < 0:
+            raise StreetlibError(f"built_up_reach_m must be >= 0 (0 turns it off), got {self.built_up_reach_m}")
         if self.street_width_px < 1 or self.street_width_px % 2 == 0:
             raise StreetlibError(f"street_width_px must be an odd positive number, got {self.street_width_px}")
         if not 0.0 < self.split.test_fraction < 1.0:
@@ -249,6 +255,16 @@ class Recipe:
                     f"split method 'areas' needs test_areas naming some but not all of the areas {names}; "
                     f"got {list(self.split.test_areas)}"
                 )
+            held = set(self.split.test_areas) | set(self.split.validation_areas)
+            unknown = sorted(set(self.split.validation_areas) - set(names))
+            overlap = sorted(set(self.split.test_areas) & set(self.split.validation_areas))
+            if unknown or overlap or held == set(names):
+                raise StreetlibError(
+                    f"split.validation_areas must name areas of the recipe that are not test areas and leave some "
+                    f"to train; unknown {unknown}, also test {overlap}"
+                )
+        elif self.split.validation_areas:
+            raise StreetlibError("split.validation_areas needs split method 'areas'")
 
     @property
     def tile_extent_m(self) -> float:

@@ -46,6 +46,7 @@ from streetlib import __version__, legend, parallel
 from streetlib.config import Area, Recipe, RemoteFile
 from streetlib.errors import StreetlibError
 from streetlib.rasterize import (
+    land_use_from_buildings,
     population_proxy,
     rasterize_density,
     rasterize_land_use,
@@ -167,6 +168,7 @@ def build_dataset(
         method=recipe.split.method,
         seed=recipe.split.seed,
         test_areas=recipe.split.test_areas,
+        validation_areas=recipe.split.validation_areas,
     )
     for record, split in zip(records, splits):
         record["split"] = split
@@ -253,8 +255,9 @@ def read_area(recipe: Recipe, area: Area, *, fetch_options: FetchOptions | None 
         census = census.to_crs(crs)
         flags["population"] = "census"
     else:
-        buildings = read_residential_buildings(**osm).to_crs(crs)
         flags["population"] = POPULATION_PROXY
+    if census is None or (area.land_use != "census" and recipe.built_up_reach_m > 0):
+        buildings = read_residential_buildings(**osm).to_crs(crs)
     if area.land_use == "census":
         assert census is not None and "code" in census.columns  # Recipe validation guarantees it
         land_use = census[["code", "geometry"]]
@@ -315,6 +318,11 @@ def rasterize_tile(recipe: Recipe, context: AreaSources, tile: Tile) -> dict[str
         bands["landuse"] = census_land_use(land_use_polygons, tile.transform, tile.shape, sea=sea)
     else:
         bands["landuse"] = rasterize_land_use(land_use_polygons, tile.transform, tile.shape, sea=sea)
+        if context.buildings is not None:
+            bands["landuse"] = land_use_from_buildings(
+                bands["landuse"], _clip(context.buildings, box.buffer(recipe.built_up_reach_m + recipe.resolution_m)),
+                tile.transform, reach_m=recipe.built_up_reach_m,
+            )
     if context.census is not None:
         bands["population"] = rasterize_density(_clip(context.census, box), tile.transform, tile.shape)
     else:
@@ -397,6 +405,7 @@ def render_tile(
         "size_px": tile.size_px,
         "street_fraction": round(street_fraction, 6),
         "mean_population_density": round(mean_density, 3),
+        "landuse_mapped_fraction": round(float((bands["landuse"] != legend.OTHER).mean()), 6),
         "flags": flags,
         "files": files,
     }
@@ -434,8 +443,9 @@ def spatial_split(
     method: str = "blocks",
     seed: int = 0,
     test_areas: Sequence[str] = (),
+    validation_areas: Sequence[str] = (),
 ) -> list[str]:
-    """Assign tiles to ``train``, ``test`` or ``buffer``, blocked in space.
+    """Assign tiles to ``train``, ``test``, ``val`` or ``buffer``, blocked in space.
 
     ``method="blocks"``: tiles are grouped by the square block (side
     ``block_size_m``) of their area that holds their centre; blocks, shuffled
@@ -448,8 +458,9 @@ def spatial_split(
     would leave almost nothing after the buffer rule, one straight border
     loses the fewest tiles.
 
-    ``method="areas"``: every tile of the areas in ``test_areas`` is test, the
-    rest train (held-out cities; ``test_fraction`` and ``seed`` unused).
+    ``method="areas"``: every tile of the areas in ``test_areas`` is test, of
+    the areas in ``validation_areas`` val, the rest train (held-out cities;
+    ``test_fraction`` and ``seed`` unused).
 
     Either way a train tile that overlaps a test tile becomes ``buffer`` (used
     by neither), so no pixel of ground is seen by both splits; tiles that
@@ -475,7 +486,8 @@ def spatial_split(
         test = {i for i, area in enumerate(areas) if area in held_out}
     else:
         raise StreetlibError(f"split method must be 'blocks', 'strips' or 'areas', got {method!r}")
-    splits = ["test" if i in test else "train" for i in range(len(boxes))]
+    validation = set(validation_areas) if method == "areas" else set()
+    splits = ["test" if i in test else "val" if areas[i] in validation else "train" for i in range(len(boxes))]
     for i in range(len(boxes)):
         if splits[i] == "train" and any(
             areas[i] == areas[j] and _boxes_overlap(boxes[i], boxes[j]) for j in test
@@ -564,9 +576,18 @@ def read_tile(root: str | Path, tile_id: str, manifest: dict[str, Any] | None = 
     return TileArrays(id=tile_id, transform=transform, crs=crs, **arrays)
 
 
-def tile_ids(manifest: dict[str, Any], split: str | None = None) -> list[str]:
-    """Tile ids of a split (``train``, ``test``, ``buffer``) or of all tiles."""
-    return [t["id"] for t in manifest["tiles"] if split in (None, "all") or t["split"] == split]
+def tile_ids(manifest: dict[str, Any], split: str | None = None, *, min_landuse_mapped: float = 0.0) -> list[str]:
+    """Tile ids of a split (``train``, ``test``, ``val``, ``buffer``) or of all tiles.
+
+    ``min_landuse_mapped``: only tiles with at least this share of pixels in a land-use
+    class other than "other" (manifest ``landuse_mapped_fraction``; tiles of datasets
+    built before that key existed count as fully mapped).
+    """
+    return [
+        t["id"] for t in manifest["tiles"]
+        if (split in (None, "all") or t["split"] == split)
+        and t.get("landuse_mapped_fraction", 1.0) >= min_landuse_mapped
+    ]
 
 
 def summarize(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -575,6 +596,7 @@ def summarize(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "tiles": len(records),
         "train": splits.count("train"),
         "test": splits.count("test"),
+        **({"val": splits.count("val")} if "val" in splits else {}),
         "buffer": splits.count("buffer"),
         "street_fraction": round(float(np.mean([r["street_fraction"] for r in records])), 4) if records else 0.0,
         "flags": sorted({flag for r in records for flag in r["flags"]}),
@@ -599,17 +621,22 @@ class TileDataset:
     Parameters
     ----------
     root : dataset directory
-    split : "train", "test", "buffer" or "all"
+    split : "train", "test", "val", "buffer" or "all"
     augment : random flips and 90-degree rotations
     cache : keep tiles in memory after the first read
+    min_landuse_mapped : leave out tiles whose land use is mostly unmapped (see :func:`tile_ids`)
     """
 
-    def __init__(self, root: str | Path, split: str = "train", *, augment: bool = False, cache: bool = True):
+    def __init__(
+        self, root: str | Path, split: str = "train", *, augment: bool = False, cache: bool = True,
+        min_landuse_mapped: float = 0.0,
+    ):
         self.root = Path(root)
         self.manifest = load_manifest(root)
-        self.ids = tile_ids(self.manifest, split)
+        self.ids = tile_ids(self.manifest, split, min_landuse_mapped=min_landuse_mapped)
         if not self.ids:
-            raise StreetlibError(f"dataset {root} has no tiles in split {split!r}")
+            more = f" with at least {min_landuse_mapped:.0%} mapped land use" if min_landuse_mapped > 0 else ""
+            raise StreetlibError(f"dataset {root} has no tiles in split {split!r}{more}")
         self.split = split
         self.augment = augment
         self._cache: dict[int, TileArrays] | None = {} if cache else None

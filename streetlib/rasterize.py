@@ -3,7 +3,7 @@
 Every function takes geometries already in the tile's CRS plus the tile's
 affine ``transform`` and ``shape`` (rows, cols), and returns a new array on
 exactly that grid, so the bands of a tile align pixel for pixel. Conventions
-(DESIGN "Rasters"): streets uint8 255/0; land use uint8 codes of
+(docs/design.md, "Rasters"): streets uint8 255/0; land use uint8 codes of
 :mod:`streetlib.legend`; population float32 persons per km²; elevation
 float32 metres.
 """
@@ -90,6 +90,53 @@ def rasterize_land_use(
     return out
 
 
+def land_use_from_buildings(
+    land_use: np.ndarray, buildings: gpd.GeoDataFrame, transform: Affine, *, reach_m: float = 25.0
+) -> np.ndarray:
+    """Built-up land that no land-use polygon covers, told apart from open land by its buildings.
+
+    Most OSM extracts map buildings far more completely than land-use polygons: a
+    dense block of houses without a ``landuse=residential`` polygon would read as
+    "other", like a field. Here every ``legend.OTHER`` pixel within ``reach_m`` of a
+    building footprint takes the land use that the nearest such building implies
+    (column ``code``: homes and untyped buildings residential, shops and offices
+    commercial, and so on; buildings that imply nothing are ignored). Mapped land
+    use is never changed.
+
+    Parameters
+    ----------
+    land_use : uint8 (rows, cols) codes of :mod:`streetlib.legend` (not modified)
+    buildings : columns ``code`` (uint8) and geometry, in the tile CRS; buildings up to
+        ``reach_m`` outside the tile count too
+    transform : the tile's affine transform
+    reach_m : how far from a footprint land counts as built up (0: no inference)
+
+    Returns
+    -------
+    uint8 array like ``land_use``.
+    """
+    out = land_use.copy()
+    telling = buildings[buildings["code"] != legend.OTHER] if len(buildings) else buildings
+    if reach_m <= 0 or not len(telling) or not (land_use == legend.OTHER).any():
+        return out
+    resolution_m = abs(transform.a)
+    margin = int(np.ceil(reach_m / resolution_m))
+    rows, cols = land_use.shape
+    # burned on a grid with a margin, so buildings just outside the tile reach into it
+    grid = transform * Affine.translation(-margin, -margin)
+    shapes = [(g, int(c)) for g, c in zip(telling.geometry, telling["code"]) if not g.is_empty]
+    codes = rasterize(shapes, out_shape=(rows + 2 * margin, cols + 2 * margin), transform=grid, fill=0,
+                      dtype="uint8", all_touched=True)
+    if not codes.any():
+        return out
+    distance_px, (near_r, near_c) = ndimage.distance_transform_edt(codes == 0, return_indices=True)
+    nearest = codes[near_r, near_c][margin : margin + rows, margin : margin + cols]
+    built_up = distance_px[margin : margin + rows, margin : margin + cols] * resolution_m <= reach_m
+    fill = (out == legend.OTHER) & built_up
+    out[fill] = nearest[fill]
+    return out
+
+
 def rasterize_density(
     census: gpd.GeoDataFrame, transform: Affine, shape: tuple[int, int]
 ) -> np.ndarray:
@@ -115,8 +162,10 @@ def population_proxy(
 ) -> np.ndarray:
     """Population density estimated from residential floor area.
 
-    Floor area is footprint x ``levels`` for residential buildings, and for
-    generic ``building=yes`` footprints that stand on residential land use.
+    Floor area is footprint x ``levels`` for residential buildings wherever
+    they stand, and for generic ``building=yes`` footprints that stand on
+    residential land use (mapped, or told from the buildings themselves by
+    :func:`land_use_from_buildings`).
     Persons = floor area / ``floor_area_per_person_m2``; the density surface
     is smoothed with a Gaussian of ``smoothing_m`` (a neighbourhood, like a
     census block) and expressed in persons per km².

@@ -135,16 +135,31 @@ class Synthesizer:
         return torch.cat(out)
 
 
-def load_synthesizer(checkpoint: str | Path, *, device: str | torch.device = "cpu", average: bool = True) -> Synthesizer:
-    """Load a cGAN checkpoint (``runs/NAME/cgan/last.pt``) for sampling; eval mode, no gradients.
+def load_synthesizer(
+    checkpoint: str | Path | None = None, *, device: str | torch.device = "cpu", average: bool = True
+) -> Synthesizer:
+    """Load a model for sampling; eval mode, no gradients.
 
-    ``average``: use the moving average of G's weights when the checkpoint holds
-    one (trained with ``train_cgan.ema_decay > 0``); ``False``: the last step's G.
+    Parameters
+    ----------
+    checkpoint : a shipped model's name (``"world"``, :mod:`streetlib.models`), a cGAN
+        checkpoint path (``runs/NAME/cgan/last.pt``), or ``None`` for the default shipped model
+    device : ``cpu``, ``cuda`` or ``auto``
+    average : use the moving average of G's weights when a training checkpoint holds one
+        (``train_cgan.ema_decay > 0``); ``False``: the last step's G
+
+    Examples
+    --------
+    >>> from streetlib.synthesize import load_synthesizer
+    >>> synth = load_synthesizer("world")
+    >>> synth.profile.tile_size_px, synth.step_px
+    (128, 16)
     """
-    from streetlib.train import CGAN, checkpoint_profile, freeze, load_checkpoint, load_weights, resolve_device
+    from streetlib.models import resolve_checkpoint
     from streetlib.nn import define_autoencoder
+    from streetlib.train import CGAN, checkpoint_profile, freeze, load_checkpoint, load_weights, resolve_device
 
-    path = Path(checkpoint)
+    path = resolve_checkpoint(checkpoint)
     payload = load_checkpoint(path, kind=CGAN)
     profile = checkpoint_profile(payload, path)
     device = resolve_device(device) if isinstance(device, str) else device

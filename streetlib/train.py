@@ -62,6 +62,7 @@ from tqdm.auto import tqdm
 from streetlib.dataset import TileDataset, augment_array, load_manifest
 from streetlib.encoding import encode_conditions, streets_to_target
 from streetlib.errors import StreetlibError
+from streetlib.metrics import PAPER_METRICS
 from streetlib.nn import define_autoencoder, define_discriminator, define_generator
 from streetlib.nn.autoencoder import Autoencoder, Encoder
 from streetlib.nn.generator import Generator
@@ -326,7 +327,7 @@ def _loader(profile: Profile, phase: Phase, data: Path, process: _Process, start
             f"dataset {data} has {manifest['tile_size_px']} px tiles but profile {profile.name} expects "
             f"{profile.tile_size_px}; use a matching dataset or set tile_size_px"
         )
-    tiles = TileDataset(data, "train", augment=False, cache=True)
+    tiles = TileDataset(data, "train", augment=False, cache=True, min_landuse_mapped=profile.loader.min_landuse_mapped)
     items = _TrainItems(tiles, profile, manifest["resolution_m"], augment=profile.loader.augment)
     sampler = StepBatches(
         len(items), phase.batch_size, seed=profile.seed, start=start, stop=stop, rank=process.rank, world=process.world
@@ -399,6 +400,61 @@ def load_checkpoint(path: str | Path, *, kind: str | None = None, map_location: 
     if kind is not None and payload.get("kind") != kind:
         raise StreetlibError(f"{path} is a {payload.get('kind')} checkpoint, expected a {kind} checkpoint")
     return payload
+
+
+def export_model(
+    checkpoint: str | Path,
+    out: str | Path,
+    *,
+    recipe: str | Path | None = None,
+    notes: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write a cGAN checkpoint's encoder and G (its moving average when it has one) as a shipped model.
+
+    The file is a streetlib checkpoint of kind ``cgan`` that :func:`streetlib.synthesize.load_synthesizer`
+    loads like any other, with only what sampling needs, floating-point tensors in fp16 (about a
+    quarter of a training checkpoint). ``extra`` keeps the source's step, wall time and validation
+    scores, and the SHA-256 of the profile and of ``recipe`` (the data recipe it was trained on).
+
+    Parameters
+    ----------
+    checkpoint : ``runs/NAME/cgan/best.pt`` or ``last.pt``
+    out : e.g. ``streetlib/models/world.pt`` (written atomically)
+    recipe : the data recipe YAML the model was trained on, recorded by name and SHA-256
+    notes : more JSON-able facts to keep in ``extra`` (e.g. the machine it was trained on)
+    """
+    import hashlib
+    import platform
+
+    payload = load_checkpoint(checkpoint, kind=CGAN)
+    models = payload["models"]
+    generator = models.get("generator_ema", models["generator"])
+
+    def half(state: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        return {k: v.half() if v.is_floating_point() else v for k, v in state.items()}
+
+    profile = checkpoint_profile(payload, checkpoint)
+    extra: dict[str, Any] = {
+        "source": str(checkpoint),
+        "source_step": int(payload["step"]),
+        "seconds": float(payload["extra"].get("seconds", 0.0)),
+        "weights": "moving average of G" if "generator_ema" in models else "last G",
+        "validation": dict(payload["extra"].get("validation", {})),
+        "profile_sha256": hashlib.sha256(yaml.safe_dump(profile_to_dict(profile), sort_keys=True).encode()).hexdigest(),
+        "torch": str(torch.__version__),
+        "exported_on": platform.platform(),
+        **dict(notes or {}),
+    }
+    if recipe is not None:
+        extra["recipe"] = str(recipe)
+        extra["recipe_sha256"] = hashlib.sha256(Path(recipe).read_bytes()).hexdigest()
+    shipped = {
+        "format": CHECKPOINT_FORMAT, "kind": CGAN, "step": int(payload["step"]), "config": payload["config"],
+        "models": {"encoder": half(models["encoder"]), "generator": half(generator)}, "extra": extra,
+    }
+    out = Path(out)
+    save_checkpoint(out, shipped)
+    return out
 
 
 def checkpoint_profile(payload: Mapping[str, Any], path: str | Path) -> Profile:
@@ -557,8 +613,24 @@ def _precision(profile: Profile, device: torch.device):
 
 def _optimizer(module: nn.Module, phase: Phase):
     opt = torch.optim.Adam(module.parameters(), lr=phase.optim.lr, betas=tuple(phase.optim.betas))
-    sched = torch.optim.lr_scheduler.StepLR(opt, step_size=phase.optim.lr_step, gamma=phase.optim.lr_gamma)
+    if phase.optim.schedule == "linear":
+        sched = torch.optim.lr_scheduler.LambdaLR(opt, LinearDecay(phase.optim.decay_from, phase.steps))
+    else:
+        sched = torch.optim.lr_scheduler.StepLR(opt, step_size=phase.optim.lr_step, gamma=phase.optim.lr_gamma)
     return opt, sched
+
+
+@dataclasses.dataclass(frozen=True)
+class LinearDecay:
+    """Learning-rate factor of pix2pix's schedule: 1 up to step ``start``, then linearly to 0 at ``stop``."""
+
+    start: int
+    stop: int
+
+    def __call__(self, step: int) -> float:
+        if step < self.start:
+            return 1.0
+        return max(0.0, (self.stop - step) / max(1, self.stop - self.start))
 
 
 def _write_config(directory: Path, profile: Profile) -> None:
@@ -873,7 +945,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     opt_g, sched_g = _optimizer(generator, phase)
     opt_d, sched_d = _optimizer(discriminator, phase)
     average = generator_average(generator, phase.ema_decay)
-    step, seconds0 = 0, 0.0
+    step, seconds0, best_score = 0, 0.0, math.inf
     if payload is not None:
         load_weights(generator, payload["models"]["generator"], path=last, name="generator")
         if average is not None and "generator_ema" in payload["models"]:
@@ -885,6 +957,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         sched_g.load_state_dict(payload["schedulers"]["generator"])
         sched_d.load_state_dict(payload["schedulers"]["discriminator"])
         step, seconds0 = int(payload["step"]), float(payload["extra"]["seconds"])
+        best_score = float(payload["extra"].get("best_score", math.inf))
         _set_rng_state(payload["rng"])
     if process.rank > 0:
         seed_everything(profile.seed + 7919 * process.rank + step)
@@ -895,11 +968,13 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         _write_config(out, profile)
         columns = ["step", "seconds", "lr", "loss_d", "loss_g", "d_real", "d_fake", "l1"]
         log = _LossLog(out / "losses.csv", columns, resume_step=step if resume else None)
+    validation = _Validation(profile, data_dir, out, resume_step=step if resume else None) \
+        if process.main and phase.validate_every else None
 
     def payload_now() -> dict[str, Any]:
         models = {"encoder": encoder.state_dict(), "generator": generator.state_dict(),
                   "discriminator": discriminator.state_dict()}
-        extra = {"seconds": seconds0 + time.perf_counter() - started}
+        extra = {"seconds": seconds0 + time.perf_counter() - started, "best_score": best_score}
         if average is not None:
             models["generator_ema"] = average.module.state_dict()
             extra["ema_updates"] = int(average.n_averaged)
@@ -939,6 +1014,13 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                     if phase.sample_every and (step % phase.sample_every == 0 or step == phase.steps):
                         shown_g = generator if average is None else average.module
                         _cgan_grid(encoder, shown_g, shown, profile, out / "samples" / f"step_{step:06d}.png", device, fmt)
+                    if validation is not None and (step % phase.validate_every == 0 or step == phase.steps):
+                        shown_g = generator if average is None else average.module
+                        scores = validation.run(encoder, shown_g, device, step, seconds0 + time.perf_counter() - started)
+                        if scores["score"] < best_score:
+                            best_score = scores["score"]
+                            save_checkpoint(out / "best.pt", {**payload_now(), "optimizers": {}, "schedulers": {},
+                                                              "extra": {**payload_now()["extra"], "validation": scores}})
                     if step % phase.checkpoint_every == 0 or step == phase.steps:
                         save_checkpoint(last, payload_now())
                 if _any_rank(stop.raised is not None, process, device):
@@ -951,8 +1033,46 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         bar.close()
         if log is not None:
             log.close()
+        if validation is not None:
+            validation.close()
     _sync_report({"generator": generator, "discriminator": discriminator}, process, out)
     return TrainResult(CGAN, out, last, None, out / "losses.csv", step, time.perf_counter() - started)
+
+
+class _Validation:
+    """``validate_every``: G's layouts on held-out tiles scored (:func:`streetlib.quality.validation_score`),
+    one row of ``validation.csv`` per evaluation."""
+
+    COLUMNS = ["step", "seconds", "score", "ks", "largest_piece_median", "dead_end_ratio", "water_share_of_streets",
+               "street_share_parkland", "street_share_residential",
+               *(f"{kind}_{m}" for kind in ("w1", "synthesized_mean") for m in PAPER_METRICS)]
+
+    def __init__(self, profile: Profile, data: Path, out: Path, *, resume_step: int | None):
+        from streetlib.dataset import read_tile, tile_ids
+        from streetlib.quality import raster_scores
+
+        manifest = load_manifest(data)
+        ids = tile_ids(manifest, profile.loader.select_split)
+        if not ids:
+            raise StreetlibError(f"validate_every: dataset {data} has no tiles in split {profile.loader.select_split!r}")
+        picks = np.unique(np.linspace(0, len(ids) - 1, min(profile.loader.validation_tiles, len(ids))).round().astype(int))
+        self.tiles = [read_tile(data, ids[int(i)], manifest) for i in picks]
+        self.real_rows = [raster_scores(t.streets, t, seed=profile.seed + i) for i, t in enumerate(self.tiles)]
+        self.profile = profile
+        self.log = _LossLog(out / "validation.csv", self.COLUMNS, resume_step=resume_step)
+
+    def run(self, encoder: nn.Module, generator: Generator, device: torch.device, step: int, seconds: float) -> dict[str, Any]:
+        from streetlib.quality import validation_score
+        from streetlib.synthesize import Synthesizer
+
+        synth = Synthesizer(encoder, generator, self.profile, device, Path("training"))
+        scores = validation_score(synth, self.tiles, seed=self.profile.seed, real_rows=self.real_rows)
+        self.log.write({"step": step, "seconds": seconds, **{k: scores.get(k) for k in self.COLUMNS[2:]}})
+        # plain floats: the best checkpoint holds them and loads with weights_only=True
+        return {k: float(v) for k, v in scores.items() if not k.endswith("_rows")}
+
+    def close(self) -> None:
+        self.log.close()
 
 
 def generator_average(generator: Generator, decay: float) -> AveragedModel | None:

@@ -39,6 +39,10 @@ def test_relative_paths_resolve_against_the_recipe(tmp_path, tiny_osm_xml):
         ("name: t\nareas: [{name: a, osm: tiny.osm}]\nsplit: {method: random}\n", "'split.method' must be one of"),
         ("name: t\nareas: [{name: a, osm: tiny.osm}]\nsplit: {method: areas, test_areas: [b]}\n", "needs test_areas"),
         ("name: t\nareas: [{name: a, osm: tiny.osm}]\nsplit: {method: areas, test_areas: [a]}\n", "some but not all"),
+        ("name: t\nareas: [{name: a, osm: tiny.osm}, {name: b, osm: tiny.osm}]\n"
+         "split: {method: areas, test_areas: [a], validation_areas: [a]}\n", "also test ['a']"),
+        ("name: t\nareas: [{name: a, osm: tiny.osm}]\nsplit: {validation_areas: [a]}\n", "needs split method 'areas'"),
+        ("name: t\nareas: [{name: a, osm: tiny.osm}]\nbuilt_up_reach_m: -1\n", "built_up_reach_m must be >= 0"),
         ("name: t\nareas: [{name: a, osm: missing.pbf}]\n", "areas[0].osm: file not found"),
         ("name: t\nareas: [{name: a, bbox: [10, 5, 9, 6]}]\n", "bbox must be (west, south, east, north)"),
         ("name: t\nareas: [{name: a}]\n", "needs 'osm', 'place' or 'bbox'"),

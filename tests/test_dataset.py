@@ -90,6 +90,8 @@ def test_area_split_holds_out_whole_areas():
     areas = ["a"] * 20 + ["b"] * 20 + ["c"] * 20
     splits = spatial_split(bounds, areas, block_size_m=300.0, method="areas", test_areas=["b"])
     assert splits == ["train"] * 20 + ["test"] * 20 + ["train"] * 20  # other areas' tiles overlap, no buffer
+    with_val = spatial_split(bounds, areas, block_size_m=300.0, method="areas", test_areas=["b"], validation_areas=["c"])
+    assert with_val == ["train"] * 20 + ["test"] * 20 + ["val"] * 20
 
 
 def test_interrupted_build_leaves_no_manifest(tmp_path, monkeypatch, tiny_osm_xml):

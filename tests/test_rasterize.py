@@ -8,7 +8,13 @@ import shapely
 from rasterio.transform import from_origin
 
 from streetlib import legend
-from streetlib.rasterize import population_proxy, rasterize_density, rasterize_land_use, rasterize_streets
+from streetlib.rasterize import (
+    land_use_from_buildings,
+    population_proxy,
+    rasterize_density,
+    rasterize_land_use,
+    rasterize_streets,
+)
 
 RES = 5.0
 WEST, NORTH = 500_000.0, 6_000_000.0
@@ -90,3 +96,45 @@ def test_population_proxy_counts_residential_floor_area():
     generic = buildings.assign(residential=[False], generic=[True])
     commercial = np.full_like(landuse, legend.COMMERCIAL)
     assert population_proxy(generic, commercial, TRANSFORM).sum() == 0
+
+
+def _footprint(col: int, row: int, size_px: int = 2) -> shapely.Polygon:
+    """A building footprint covering pixels [row, row + size) x [col, col + size)."""
+    return shapely.box(WEST + col * RES, NORTH - (row + size_px) * RES, WEST + (col + size_px) * RES, NORTH - row * RES)
+
+
+def test_unmapped_land_near_buildings_takes_the_land_use_they_imply():
+    park = shapely.box(WEST, NORTH - 320, WEST + 50, NORTH)  # columns 0-9, all rows
+    landuse = rasterize_land_use(gpd.GeoDataFrame({"code": [legend.PARKLAND]}, geometry=[park]), TRANSFORM, SHAPE)
+    buildings = gpd.GeoDataFrame(
+        {"code": [legend.RESIDENTIAL, legend.COMMERCIAL, legend.OTHER]},
+        geometry=[_footprint(12, 10), _footprint(40, 40), _footprint(40, 5)],  # a house, an office, a shed
+    )
+    before = landuse.copy()
+    out = land_use_from_buildings(landuse, buildings, TRANSFORM, reach_m=25.0)
+    np.testing.assert_array_equal(landuse, before)  # input not modified
+    assert out[10, 12] == legend.RESIDENTIAL and out[10, 16] == legend.RESIDENTIAL  # footprint, 15 m away
+    assert out[10, 20] == legend.OTHER  # 35 m from the house: open land stays open
+    assert out[41, 41] == legend.COMMERCIAL and out[46, 41] == legend.COMMERCIAL
+    assert out[6, 41] == legend.OTHER  # a shed implies nothing
+    assert (out[:, :10] == legend.PARKLAND).all()  # mapped land use is never changed
+    assert (land_use_from_buildings(landuse, buildings, TRANSFORM, reach_m=0) == landuse).all()
+
+
+def test_buildings_just_outside_the_tile_reach_into_it():
+    outside = gpd.GeoDataFrame({"code": [legend.INDUSTRIAL]}, geometry=[_footprint(-3, 30)])  # 3 px west of the tile
+    out = land_use_from_buildings(np.zeros(SHAPE, np.uint8), outside, TRANSFORM, reach_m=25.0)
+    assert out[30, 0] == legend.INDUSTRIAL and out[30, 3] == legend.INDUSTRIAL and out[30, 10] == legend.OTHER
+
+
+def test_generic_buildings_count_on_residential_land_told_from_buildings():
+    # a block of untyped building=yes houses with no land-use polygon: before, it read 0 people
+    houses = [_footprint(20 + 4 * i, 20 + 4 * j) for i in range(5) for j in range(5)]
+    buildings = gpd.GeoDataFrame(
+        {"levels": [2.0] * 25, "residential": [False] * 25, "generic": [True] * 25, "code": [legend.RESIDENTIAL] * 25},
+        geometry=houses,
+    )
+    unmapped = np.zeros(SHAPE, np.uint8)
+    assert population_proxy(buildings, unmapped, TRANSFORM).sum() == 0
+    told = land_use_from_buildings(unmapped, buildings, TRANSFORM)
+    assert population_proxy(buildings, told, TRANSFORM).sum() > 0

@@ -1,6 +1,7 @@
 """Training: the paper's losses, a short run that learns, frozen encoder, exact resume, checkpoint errors."""
 
 import dataclasses
+import hashlib
 import os
 import signal
 import subprocess
@@ -12,6 +13,7 @@ import torch
 
 from streetlib.errors import StreetlibError
 from streetlib.train import (
+    export_model,
     load_checkpoint,
     lsgan_discriminator_loss,
     lsgan_generator_loss,
@@ -146,6 +148,30 @@ def test_resume_is_exact(data, tmp_path):
     assert steps == list(range(1, 11))  # one row per step across the resume
 
 
+def test_validation_during_training_keeps_the_best_and_changes_nothing_else(data, tmp_path):
+    from streetlib.synthesize import load_synthesizer
+
+    plain = tiny_profile(data, tmp_path / "plain", ae_steps=6, cgan_steps=6)
+    train_autoencoder(plain, progress=False)
+    train_cgan(plain, progress=False)
+    validated = tiny_profile(data, tmp_path / "validated", ae_steps=6, cgan_steps=6)
+    validated = validated.replace(
+        train_cgan=dataclasses.replace(validated.train_cgan, validate_every=3),
+        loader=dataclasses.replace(validated.loader, validation_tiles=3),
+    )
+    train_autoencoder(validated, progress=False)
+    gan = train_cgan(validated, progress=False)
+    # scoring draws its own dropout masks and seeds: the training RNGs and so the weights are untouched
+    _assert_same(load_checkpoint(tmp_path / "plain" / "cgan" / "last.pt")["models"],
+                 load_checkpoint(gan.last)["models"])
+    table = read_losses(gan.directory / "validation.csv")
+    assert table["step"].tolist() == [3, 6] and table["score"].notna().all()
+    best = load_checkpoint(gan.directory / "best.pt", kind="cgan")
+    assert best["step"] in (3, 6) and best["extra"]["validation"]["score"] == pytest.approx(table["score"].min(), rel=1e-5)
+    assert load_synthesizer(gan.directory / "best.pt").sample(
+        torch.zeros(validated.encoding.channels, 32, 32), n=1).shape == (1, 32, 32)
+
+
 def test_synthesis_uses_the_moving_average_of_g_when_trained_with_one(data, tmp_path):
     from streetlib.synthesize import load_synthesizer
 
@@ -230,3 +256,27 @@ def test_sigterm_checkpoints_and_stops(data, tmp_path):
     assert payload["step"] >= 3
     rows = read_losses(csv)["step"].max()
     assert payload["step"] == rows  # the checkpoint holds the last logged step
+
+
+def test_export_keeps_what_sampling_needs_in_half_precision(trained, tmp_path, monkeypatch):
+    import streetlib.models as models
+    from streetlib.synthesize import load_synthesizer
+
+    profile, _, gan = trained
+    recipe = tmp_path / "recipe.yaml"
+    recipe.write_text("name: tiny\n")
+    out = export_model(gan.last, tmp_path / "models" / "tiny.pt", recipe=recipe, notes={"machine": "test"})
+    shipped = torch.load(out, weights_only=True)
+    assert set(shipped["models"]) == {"encoder", "generator"}
+    assert all(v.dtype == torch.float16 for v in shipped["models"]["generator"].values() if v.is_floating_point())
+    assert shipped["extra"]["recipe_sha256"] == hashlib.sha256(b"name: tiny\n").hexdigest()
+    assert shipped["extra"]["source_step"] == 40 and shipped["extra"]["machine"] == "test"
+    assert out.stat().st_size < gan.last.stat().st_size / 2
+    # a name in streetlib/models resolves like a path; fp16 weights draw what the fp32 ones draw
+    monkeypatch.setattr(models, "MODELS_DIR", out.parent)
+    assert models.available() == ["tiny"]
+    cond = torch.rand(profile.encoding.channels, 32, 32, generator=torch.Generator().manual_seed(0))
+    full, half = load_synthesizer(gan.last), load_synthesizer("tiny")
+    torch.testing.assert_close(half.generate(cond, n=2, seed=1), full.generate(cond, n=2, seed=1), rtol=0, atol=2e-2)
+    with pytest.raises(StreetlibError, match="no shipped model named 'nope'"):
+        load_synthesizer("nope")

@@ -14,7 +14,7 @@ import sys
 from streetlib.errors import StreetlibError
 
 #: sub-command modules, in the order ``streetlib --help`` lists them
-COMMANDS = ("data", "train", "synthesize", "extract", "stats", "design")
+COMMANDS = ("data", "train", "export", "synthesize", "extract", "stats", "design")
 
 
 def build_parser() -> argparse.ArgumentParser:

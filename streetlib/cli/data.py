@@ -102,6 +102,7 @@ def run_build(args: argparse.Namespace) -> int:
     target = f" (target {summary['target_tiles']})" if summary.get("target_tiles") else ""
     print(
         f"{summary['tiles']} tiles{target} ({summary['train']} train, {summary['test']} test, "
+        f"{str(summary['val']) + ' val, ' if 'val' in summary else ''}"
         f"{summary['buffer']} buffer), street pixels {summary['street_fraction']:.1%}, flags: {flags} -> {args.out}"
     )
     return 0

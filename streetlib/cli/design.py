@@ -13,7 +13,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description="Conditions -> K synthesized layouts -> extracted, repaired graphs -> "
         "GeoPackage + Shapefile + GeoJSON + preview per layout, and metrics.csv.",
     )
-    parser.add_argument("--checkpoint", required=True, help="cGAN checkpoint (runs/NAME/cgan/last.pt)")
+    model = parser.add_mutually_exclusive_group()
+    model.add_argument("--checkpoint", help="cGAN checkpoint (runs/NAME/cgan/last.pt; default: the shipped model)")
+    model.add_argument("--model", help="a shipped model by name (default: world)")
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--recipe", help="recipe YAML giving the sources (with --bbox)")
     source.add_argument("--conditions", help="directory with landuse.tif, population.tif, elevation.tif")
@@ -54,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         conditions = region_conditions(load_recipe(args.recipe), _bbox(args.bbox), area=args.area)
     else:
         conditions = load_conditions(args.conditions)
-    synth = load_synthesizer(args.checkpoint, device=args.device)
+    synth = load_synthesizer(args.checkpoint or args.model, device=args.device)
     where = args.where if args.where in ("all", "structure", "texture") else args.where.split(",")
     rows, cols = conditions.shape
     print(f"region {cols} x {rows} px ({conditions.area_km2:.2f} km², {conditions.crs}); designing {args.n} layouts")

@@ -1,4 +1,6 @@
-"""``streetlib synthesize --checkpoint C (--tile ID [--data DIR] | --conditions FILE) -n 8 --out DIR``.
+"""``streetlib synthesize [--model NAME | --checkpoint C] (--tile ID [--data DIR] | --conditions FILE) -n 8 --out DIR``.
+
+Without ``--model`` or ``--checkpoint`` it samples the shipped model (``world``).
 
 Writes, per sample, ``<stem>_sample_NN.tif`` (uint8 GeoTIFF with the
 condition tile's transform and CRS) and ``.png``, plus ``<stem>_samples.png``
@@ -13,7 +15,9 @@ import argparse
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("synthesize", help="street rasters from conditions with a trained cGAN")
-    parser.add_argument("--checkpoint", required=True, help="cGAN checkpoint, e.g. runs/sample/cgan/last.pt")
+    model = parser.add_mutually_exclusive_group()
+    model.add_argument("--checkpoint", help="cGAN checkpoint, e.g. runs/sample/cgan/last.pt (default: the shipped model)")
+    model.add_argument("--model", help="a shipped model by name (default: world)")
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--tile", help="tile id in --data (default dataset: the checkpoint profile's)")
     source.add_argument("--conditions", help="3-band GeoTIFF (elevation, population, land use) or a dataset dir")
@@ -36,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     from streetlib.plot import save_figure
     from streetlib.synthesize import load_synthesizer, pairwise_disagreement, plot_samples, read_conditions, write_samples
 
-    synth = load_synthesizer(args.checkpoint, device=args.device)
+    synth = load_synthesizer(args.checkpoint or args.model, device=args.device)
     if args.tile:
         data = args.data or synth.profile.data
         tile = read_tile(data, args.tile)

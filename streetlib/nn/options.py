@@ -134,12 +134,19 @@ class DiscriminatorOptions:
 
 @dataclasses.dataclass(frozen=True)
 class Optim:
-    """Adam with step decay; paper: lr 2e-4, betas (0.5, 0.999), x0.1 every 300 steps."""
+    """Adam with a learning-rate schedule; paper: lr 2e-4, betas (0.5, 0.999), x0.1 every 300 steps.
+
+    ``schedule``: ``step`` multiplies the rate by ``lr_gamma`` every ``lr_step`` steps (the
+    paper's); ``linear`` keeps it constant up to step ``decay_from``, then lowers it linearly to
+    zero at the phase's last step (pix2pix's schedule).
+    """
 
     lr: float = 2e-4
     betas: tuple[float, float] = (0.5, 0.999)
     lr_step: int = 300
     lr_gamma: float = 0.1
+    schedule: Literal["step", "linear"] = "step"
+    decay_from: int = 0  # linear only
 
 
 @dataclasses.dataclass(frozen=True)
@@ -155,6 +162,9 @@ class Phase:
     eval_every: int = 50  # autoencoder only: held-out L2, keeps best.pt
     l1_weight: float = 0.0  # cGAN only: weight of an L1 term added to L_G; 0 = the paper
     ema_decay: float = 0.0  # cGAN only: keep an exponential moving average of G's weights; 0 = off (the paper)
+    # cGAN only: every N steps score G's layouts on held-out tiles (streetlib.quality.validation_score),
+    # append them to validation.csv and keep the best as best.pt; 0 = never
+    validate_every: int = 0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,6 +173,10 @@ class Loader:
     augment: bool = True  # flips and 90-degree rotations, seeded per (seed, epoch, tile)
     select_split: str = "test"  # held-out split for keeping the best autoencoder (paper: test set)
     sample_tiles: int = 4  # held-out tiles shown in sample grids
+    validation_tiles: int = 160  # held-out tiles (spread evenly over select_split) that validate_every scores
+    # training tiles need at least this share of pixels in a land-use class other than "other": a tile
+    # whose land use is unmapped would teach G that "other" stands for its streets (0: keep every tile)
+    min_landuse_mapped: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -204,8 +218,13 @@ class Profile:
                 raise StreetlibError(f"{where}: {phase}.steps must be >= 0 and batch_size >= 1")
             if p.optim.lr_step < 1 or not 0 < p.optim.lr_gamma <= 1:
                 raise StreetlibError(f"{where}: {phase}.optim.lr_step must be >= 1 and lr_gamma in (0, 1]")
-            if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or p.sample_every < 0:
-                raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample_every >= 0")
+            if p.optim.schedule == "linear" and not 0 <= p.optim.decay_from < max(p.steps, 1):
+                raise StreetlibError(
+                    f"{where}: {phase}.optim.decay_from must be in [0, steps) for the linear schedule, "
+                    f"got {p.optim.decay_from} with steps {p.steps}"
+                )
+            if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every) < 0:
+                raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate_every >= 0")
             if p.l1_weight < 0:
                 raise StreetlibError(f"{where}: {phase}.l1_weight must be >= 0")
             if not 0 <= p.ema_decay < 1:

@@ -15,6 +15,7 @@ import geopandas as gpd
 import numpy as np
 import pandas as pd
 
+from streetlib import legend
 from streetlib.errors import StreetlibError
 from streetlib.sources.osm import BBox, read_features
 
@@ -23,6 +24,19 @@ RESIDENTIAL_BUILDINGS = (
     "residential", "apartments", "house", "detached", "semidetached_house", "terrace",
     "dormitory", "bungalow", "semi", "flats",
 )
+
+#: building values -> the land use they imply where no land-use polygon is mapped
+#: (:func:`streetlib.rasterize.land_use_from_buildings`); homes and untyped ``building=yes``
+#: imply residential land, as the ABS would class a block of houses; sheds, garages,
+#: churches and the like imply nothing
+BUILDING_LAND_USE: dict[int, tuple[str, ...]] = {
+    legend.RESIDENTIAL: (*RESIDENTIAL_BUILDINGS, "yes"),
+    legend.COMMERCIAL: ("commercial", "retail", "office", "hotel", "supermarket", "kiosk", "mall"),
+    legend.INDUSTRIAL: ("industrial", "warehouse", "factory", "manufacture", "storage_tank", "hangar"),
+    legend.EDUCATION: ("school", "university", "college", "kindergarten"),
+    legend.MEDICAL: ("hospital", "clinic"),
+    legend.TRANSPORT: ("train_station", "transportation"),
+}
 
 
 def read_census(path: str, persons_column: str, *, layer: str | None = None) -> gpd.GeoDataFrame:
@@ -61,13 +75,15 @@ def read_census(path: str, persons_column: str, *, layer: str | None = None) -> 
 def read_residential_buildings(
     *, path: str | None = None, place: str | None = None, bbox: BBox | None = None
 ) -> gpd.GeoDataFrame:
-    """Building footprints with their number of levels, for the population proxy.
+    """Building footprints with their number of levels, for the population proxy and built-up land.
 
     Returns
     -------
     GeoDataFrame in EPSG:4326 with columns ``levels`` (float, ``building:levels``
-    where tagged, else 1), ``residential`` (bool: a home by its building tag;
-    ``building=yes`` is decided later against the land-use raster) and ``geometry``.
+    where tagged, else 1), ``residential`` (bool: a home by its building tag),
+    ``generic`` (bool: ``building=yes``, decided later against the land-use raster),
+    ``code`` (uint8: the land use the building implies, :data:`BUILDING_LAND_USE`;
+    ``legend.OTHER`` for none) and ``geometry``.
     """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -75,11 +91,15 @@ def read_residential_buildings(
     features = features[features["building"].notna() & features.geom_type.isin(["Polygon", "MultiPolygon"])]
     levels = pd.to_numeric(features["building:levels"].astype("string").str.extract(r"(\d+\.?\d*)")[0], errors="coerce")
     kind = features["building"].astype("string")
+    code = np.full(len(features), legend.OTHER, dtype=np.uint8)
+    for land_use, values in BUILDING_LAND_USE.items():
+        code[kind.isin(values).fillna(False).to_numpy(dtype=bool)] = land_use
     return gpd.GeoDataFrame(
         {
             "levels": levels.fillna(1.0).clip(1.0, 80.0).to_numpy(dtype=float),
             "residential": kind.isin(RESIDENTIAL_BUILDINGS).fillna(False).to_numpy(dtype=bool),
             "generic": (kind == "yes").fillna(False).to_numpy(dtype=bool),
+            "code": code,
         },
         geometry=features.geometry.values,
         crs="EPSG:4326",

@@ -1,0 +1,34 @@
+"""``streetlib export CHECKPOINT --out streetlib/models/NAME.pt [--recipe RECIPE]``: a trained cGAN as a shipped model.
+
+Keeps the encoder and G (its moving average when the checkpoint has one) in fp16,
+with the profile, the recipe's SHA-256, steps, wall time and validation scores
+(:func:`streetlib.train.export_model`). Load it with ``load_synthesizer(NAME)`` or
+``--model NAME``.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("export", help="a trained cGAN checkpoint as a small shipped model (fp16)")
+    parser.add_argument("checkpoint", help="cGAN checkpoint, e.g. runs/world/cgan/best.pt")
+    parser.add_argument("--out", required=True, help="model file, e.g. streetlib/models/world.pt")
+    parser.add_argument("--recipe", help="the data recipe it was trained on (recorded with its SHA-256)")
+    parser.add_argument("--machine", help="where it was trained, for the record (e.g. '2-core x86_64 VM, CPU')")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from streetlib.models import MAX_BYTES
+    from streetlib.train import export_model
+
+    out = export_model(args.checkpoint, args.out, recipe=args.recipe,
+                       notes={"machine": args.machine} if args.machine else None)
+    size = Path(out).stat().st_size
+    warn = f" (over the {MAX_BYTES // 2**20} MB limit for a shipped file)" if size > MAX_BYTES else ""
+    print(f"exported {args.checkpoint} -> {out}: {size / 2**20:.1f} MB{warn}")
+    return 0
