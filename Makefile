@@ -44,7 +44,7 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)  ## create .venv and install the pinned environment
 
-test: $(STAMP)  ## run the test suite (unit tests + headless notebook runs), offline
+test: $(STAMP)  ## run the test suite (unit tests, doctests, headless notebook runs), offline
 	$(BIN)/python -m pytest -q
 
 $(DATA_DIR)/manifest.json: $(STAMP) $(RECIPE)
@@ -71,7 +71,7 @@ AE_CONFIG     := $(TRAIN_CONFIG)$(if $(AE_STEPS), steps=$(AE_STEPS))
 CGAN_CONFIG   := $(TRAIN_CONFIG)$(if $(CGAN_STEPS), steps=$(CGAN_STEPS))
 NB_CONFIG  := recipe=$(RECIPE) $(TRAIN_CONFIG) figures=$(FIGURES) seed=$(SEED) samples=$(SAMPLES)
 NB_COMMON  := $(STAMP) $(NB_PARAMS) streetlib/notebook.py streetlib/plot.py streetlib/legend.py
-NB_MODEL   := $(PROFILE_FILE) $(wildcard streetlib/train.py streetlib/encoding.py streetlib/nn/*.py)
+NB_MODEL   := $(PROFILE_FILE) $(wildcard streetlib/train/*.py streetlib/encoding.py streetlib/profile.py streetlib/nn/*.py)
 NB_SYNTH   := $(wildcard streetlib/synthesize.py)
 AE_CKPT    := $(RUN_DIR)/autoencoder/best.pt
 CGAN_CKPT  := $(RUN_DIR)/cgan/last.pt
@@ -114,7 +114,7 @@ $(CGAN_CKPT): $(NB_OUT)/03_cgan.ipynb ;
 $(NB_OUT)/03_cgan.ipynb: notebooks/03_cgan.ipynb $(NB_COMMON) $(NB_SYNTH) $(CGAN_TRAIN_DEPS)
 	$(NB_RUN) $< $@ $(P_CGAN) -p train $(call train_flag,$(CGAN_TRAIN_DEPS),$(CGAN_CKPT))$(if $(CGAN_STEPS), -p steps $(CGAN_STEPS))$(P_RESUME)
 
-$(NB_OUT)/04_extraction.ipynb: notebooks/04_extraction.ipynb $(CGAN_CKPT) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py streetlib/evaluate.py)
+$(NB_OUT)/04_extraction.ipynb: notebooks/04_extraction.ipynb $(CGAN_CKPT) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py streetlib/fidelity.py)
 	$(NB_RUN) $< $@ $(P_SAMPLES)
 
 $(NB_OUT)/05_statistics.ipynb: notebooks/05_statistics.ipynb $(CGAN_CKPT) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/metrics.py streetlib/adherence.py streetlib/repair.py)
@@ -156,8 +156,8 @@ docs: $(EXECUTED)  ## regenerate the README figures under docs/ from a reproduce
 sync: $(STAMP)  ## keep notebook pairs (.ipynb <-> .py) in sync and strip outputs
 	$(BIN)/python -m streetlib.notebook sync notebooks
 
-lint: $(STAMP)  ## byte-compile everything (cheap syntax check)
-	$(BIN)/python -m compileall -q streetlib tests benchmarks
+lint: $(STAMP)  ## ruff (rules in pyproject.toml) over the package, tests, benchmarks and notebooks
+	$(BIN)/ruff check streetlib tests benchmarks notebooks
 
 freeze: $(STAMP)  ## rewrite constraints.txt from the current environment
 	{ echo '# Full pinned environment (direct + transitive). Regenerate with `make freeze` after changing pyproject.toml.'; \

@@ -16,11 +16,14 @@ dependencies:
       - osmnx==2.1.2
       - geopandas==1.2.1
       - pandas==3.1.2
+      - openpyxl==3.1.5
       - pyogrio==0.13.0
       - pyproj==3.7.2
       - rasterio==1.4.4
       - shapely==2.2.0
       - networkx==3.6.1
+      - trimesh==5.2.5
+      - mapbox-earcut==2.1.0
       - pyrosm==0.25.0
       - PyYAML==6.0.4
       - tqdm==4.70.1
@@ -30,6 +33,7 @@ dependencies:
       - ipykernel==7.4.0
       - nbconvert==7.18.0
       - pytest==9.2.0
+      - ruff==0.17.7
       - sknw==0.15
       - dask==2026.11.0
       - distributed==2026.11.0

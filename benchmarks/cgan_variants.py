@@ -34,11 +34,9 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
 import sys
 from pathlib import Path
-from unittest import mock
 
 import torch
 import torch.nn.functional as F
@@ -50,9 +48,9 @@ sys.path.insert(0, str(ROOT))
 
 import streetlib.train as train  # noqa: E402
 from streetlib.errors import StreetlibError  # noqa: E402
-from streetlib.nn.blocks import ConvBNReLU  # noqa: E402
+from streetlib.nn.blocks import ConvNormAct  # noqa: E402
 from streetlib.nn.discriminator import define_discriminator  # noqa: E402
-from streetlib.nn.options import load_profile  # noqa: E402
+from streetlib.profile import load_profile  # noqa: E402
 
 
 def dilate(x: torch.Tensor) -> torch.Tensor:
@@ -139,7 +137,7 @@ class FeatureMatching(nn.Module):
         self.d = define_discriminator(feature_channels, options, tile_size_px)
         self.activations: list[torch.Tensor] = []
         for module in self.d.modules():
-            if isinstance(module, ConvBNReLU):
+            if isinstance(module, ConvNormAct):
                 module.register_forward_hook(lambda m, i, out: self.activations.append(out))
 
     def forward(self, y, features):
@@ -182,9 +180,8 @@ class PixelReach(BorderReach):
 VARIANTS = ("multiscale", "feature-matching", "overlapping-patches", "border-reach", "pixel-reach")
 
 
-@contextlib.contextmanager
-def variant(name: str, fm_weight: float):
-    """``streetlib.train`` with its discriminator (and for feature matching, its G loss) replaced."""
+def variant(name: str, fm_weight: float) -> dict:
+    """The ``discriminator`` and ``generator_loss`` arguments of :func:`streetlib.train.train_cgan` for a variant."""
     if name == "feature-matching":
         made: list[FeatureMatching] = []
 
@@ -193,21 +190,13 @@ def variant(name: str, fm_weight: float):
             return made[-1]
 
         # L_G is computed right after the G step's forward of D, whose activations are then D's latest
-        plain_loss = train.lsgan_generator_loss
-
         def generator_loss(d_fake):
-            return plain_loss(d_fake) + fm_weight * made[-1].matching_loss()
+            return train.lsgan_generator_loss(d_fake) + fm_weight * made[-1].matching_loss()
 
-        with mock.patch.object(train, "define_discriminator", define), \
-                mock.patch.object(train, "lsgan_generator_loss", generator_loss):
-            yield
-        return
+        return {"discriminator": define, "generator_loss": generator_loss}
     if name == "overlapping-patches":
-        yield  # a profile option, set in main
-        return
-    factory = {"multiscale": MultiScale, "border-reach": BorderReach, "pixel-reach": PixelReach}[name]
-    with mock.patch.object(train, "define_discriminator", factory):
-        yield
+        return {}  # a profile option, set in main
+    return {"discriminator": {"multiscale": MultiScale, "border-reach": BorderReach, "pixel-reach": PixelReach}[name]}
 
 
 def main(argv=None) -> int:
@@ -227,8 +216,8 @@ def main(argv=None) -> int:
         d = profile.discriminator
         profile = profile.replace(discriminator=dataclasses.replace(d, patch_stride_px=d.patch_px // 2))
     try:
-        with variant(args.variant, args.fm_weight):
-            result = train.train_cgan(profile, run=args.run, autoencoder=args.autoencoder, steps=args.steps)
+        result = train.train_cgan(profile, run=args.run, autoencoder=args.autoencoder, steps=args.steps,
+                                  **variant(args.variant, args.fm_weight))
     except StreetlibError as error:
         sys.exit(f"cgan_variants: {error}")
     print(f"{args.variant}: {result.last} after {result.step} steps")

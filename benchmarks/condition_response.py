@@ -1,7 +1,8 @@
 """Do conditions reach the streets? Street pixels a model draws on tiles whose conditions are uniform.
 
 Each case is one tile of the model's size whose land use, population density
-and terrain are the same everywhere: water; parkland, industrial and commercial
+and terrain are the same everywhere: land of no mapped use ("other", what an
+extract without land-use polygons gives everywhere); water; parkland, industrial and commercial
 land with nobody living there; residential land at 200 and at 8,000 persons/km²;
 and residential land at 3,000 persons/km², flat and on a 25 % slope (a tilted
 plane, 14 degrees). ``--samples`` layouts per case (dropout at the rate G was
@@ -31,6 +32,7 @@ sys.path.insert(0, str(ROOT))
 
 #: case -> (land-use code, persons/km², slope rise/run)
 CASES = {
+    "other (unmapped) land, nobody living": (0, 0.0, 0.0),
     "water": (8, 0.0, 0.0),
     "parkland, nobody living": (4, 0.0, 0.0),
     "industrial": (3, 0.0, 0.0),

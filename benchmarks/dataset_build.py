@@ -18,8 +18,8 @@ import tempfile
 import time
 import warnings
 
-from streetlib.config import load_recipe
 from streetlib.dataset import build_dataset
+from streetlib.recipe import load_recipe
 
 
 def main() -> None:
@@ -40,7 +40,7 @@ def main() -> None:
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     best, median = min(seconds), statistics.median(seconds)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
-    print("| recipe | workers | tiles | tile px | build s (median of %d) | tiles/s | peak RSS MB |" % args.repeats)
+    print(f"| recipe | workers | tiles | tile px | build s (median of {args.repeats}) | tiles/s | peak RSS MB |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
     print(f"| {recipe.name} | {args.workers} | {tiles} | {recipe.tile_size_px} | {median:.1f} (best {best:.1f}) | "
           f"{tiles / median:.1f} | {peak_mb:.0f} |")

@@ -11,7 +11,7 @@ tiles meet, divided by their density elsewhere (1 = no seam; a seam where
 neighbouring tiles disagree shows as streets stopping dead there, > 1).
 
 Two ways of generating the region are compared: ours (``synthesize_region``:
-tiles that agree with one pass, :mod:`streetlib.stitch`; scored on bands
+tiles that agree with one pass, :mod:`streetlib.regions`; scored on bands
 ``--band`` px wide centred on its tile borders, tiles of ``--core`` px) and
 the naive baseline it replaced (windows of the model's tile size overlapping
 by a quarter, each generated on its own with its own dropout masks and
@@ -30,12 +30,12 @@ import warnings
 import numpy as np
 import torch
 
-from streetlib.config import load_recipe
 from streetlib.design import encode_region, layout_graph, region_conditions, synthesize_region
 from streetlib.extract import extract_graph
 from streetlib.metrics import MetricWarning, largest_component_length_share
 from streetlib.plot import save_figure, streets_over_land_use
-from streetlib.stitch import window_origins
+from streetlib.recipe import load_recipe
+from streetlib.regions import window_origins
 from streetlib.synthesize import load_synthesizer
 
 

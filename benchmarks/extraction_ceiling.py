@@ -27,10 +27,10 @@ from collections import Counter
 import networkx as nx
 import numpy as np
 import shapely
+from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles
 from scipy.spatial import cKDTree
 
-from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles
-from streetlib.evaluate import match_points, node_xy, point_scores
+from streetlib.fidelity import match_points, node_xy, point_scores
 
 
 def merged_centroids(xy: np.ndarray, merge_m: float) -> np.ndarray:

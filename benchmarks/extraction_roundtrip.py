@@ -39,8 +39,8 @@ from rasterio.transform import Affine, from_origin
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from streetlib.evaluate import compare_graphs  # noqa: E402
 from streetlib.extract import extract_graph  # noqa: E402
+from streetlib.fidelity import compare_graphs  # noqa: E402
 from streetlib.graph import add_street, graph_from_lines  # noqa: E402
 from streetlib.rasterize import rasterize_streets  # noqa: E402
 from streetlib.sources.osm import read_streets  # noqa: E402

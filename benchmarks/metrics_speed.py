@@ -5,7 +5,7 @@ to a 2.56 km square (512 px at 5 m/px) in UTM, as an undirected graph with
 ``length`` and ``geometry``; then times
 
 * the reference: ``networkx.single_source_dijkstra_path_length`` with
-  ``cutoff=500`` from every vertex, then the DESIGN formula over the edges
+  ``cutoff=500`` from every vertex, then the formula of docs/statistics.md over the edges
   touching the reached vertices;
 * ``streetlib.metrics.vertex_metric_reach`` (scipy.sparse.csgraph);
 * ``streetlib.metrics.layout_metrics`` (all five paper metrics) and

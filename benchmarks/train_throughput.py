@@ -46,7 +46,7 @@ def run_row(spec: dict) -> dict:
     import torch
 
     from streetlib.nn import define_networks
-    from streetlib.nn.options import load_profile
+    from streetlib.profile import load_profile
     from streetlib.train import cgan_step, freeze
 
     torch.set_num_threads(spec["threads"])

@@ -28,9 +28,9 @@ train_autoencoder:
   checkpoint_every: 500
   eval_every: 100
 train_cgan:
-  steps: 60000
+  steps: 48000           # about 5 h at one thread on the 2-core machine (docs/model.md)
   batch_size: 8
-  optim: {lr: 2.0e-4, betas: [0.5, 0.999], schedule: linear, decay_from: 30000}   # pix2pix: constant, then linear to 0
+  optim: {lr: 2.0e-4, betas: [0.5, 0.999], schedule: linear, decay_from: 24000}   # pix2pix: constant, then linear to 0
   log_every: 10
   sample_every: 2000
   checkpoint_every: 500

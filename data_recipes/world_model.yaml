@@ -22,6 +22,7 @@ resolution_m: 5.0
 stride_px: 64
 street_width_px: 3
 min_street_fraction: 0.03   # about 0.8 km of 3 px streets in a 640 m tile
+open_land_share: 0.3        # ... but keep tiles a third water or parkland: they show where streets are not
 built_up_reach_m: 25.0
 split:
   method: areas

@@ -53,9 +53,17 @@ import torch
 
 from streetlib.errors import StreetlibError
 from streetlib.nn import count_parameters, define_autoencoder
-from streetlib.nn.options import load_profile
-from streetlib.notebook import plot_losses, plot_reconstructions, show, show_table
-from streetlib.train import checkpoint_profile, condition_views, heldout_batch, load_checkpoint, read_losses, train_autoencoder
+from streetlib.notebook import show, show_table
+from streetlib.plot import plot_losses, plot_reconstructions
+from streetlib.profile import load_profile
+from streetlib.train import (
+    checkpoint_profile,
+    condition_views,
+    heldout_batch,
+    load_checkpoint,
+    read_losses,
+    train_autoencoder,
+)
 
 config = load_profile(profile)
 if seed is not None:

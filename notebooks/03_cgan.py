@@ -27,8 +27,8 @@
 # $L_G = E[(D(G(F), F) - 1)^2]$, $\quad L_D = \tfrac12 E[(D(y, F) - 1)^2] + \tfrac12 E[D(G(F), F)^2]$.
 #
 # Variety comes from dropout that stays active at inference: six residual blocks
-# (structure) and two upsampling blocks (texture) carry it, rate 0.95 by default
-# (`06_visual` varies where it acts).
+# (structure) and two upsampling blocks (texture) carry it; we sample at the rate G was trained
+# with (the paper samples at 0.95; `06_visual` varies where it acts).
 #
 # `streetlib.train.train_cgan` writes `RUN/cgan/{losses.csv, last.pt, samples/}`;
 # `last.pt` holds encoder and generator, all that `streetlib.synthesize` needs.
@@ -55,8 +55,9 @@ from pathlib import Path
 from streetlib.dataset import load_manifest, read_tile, tile_ids
 from streetlib.errors import StreetlibError
 from streetlib.nn import count_parameters
-from streetlib.nn.options import load_profile
-from streetlib.notebook import plot_image_files, plot_losses, plot_sample_rows, show, spread
+from streetlib.notebook import show, spread
+from streetlib.plot import plot_image_files, plot_losses, plot_sample_rows
+from streetlib.profile import load_profile
 from streetlib.synthesize import load_synthesizer
 from streetlib.train import read_losses, train_cgan
 

@@ -50,11 +50,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from streetlib.dataset import load_manifest, read_tile, tile_ids
-from streetlib.evaluate import compare_graphs
+from streetlib.dataset import load_manifest, read_tile, tile_ids, tile_street_graphs
 from streetlib.extract import extract_graph, extract_steps
-from streetlib.nn.options import load_profile
-from streetlib.notebook import osm_tile_graphs, plot_extraction_steps, show, show_table, spread
+from streetlib.fidelity import compare_graphs
+from streetlib.notebook import show, show_table, spread
+from streetlib.plot import plot_extraction_steps
+from streetlib.profile import load_profile
 from streetlib.synthesize import load_synthesizer
 
 manifest = load_manifest(data_dir)
@@ -88,13 +89,13 @@ print(f"paper method: {paper_steps.graph.number_of_nodes()} vertices, {paper_ste
 #
 # For `n_tiles` tiles: the true graph of the OSM centre lines clipped to the tile
 # (`streetlib.graph.graph_from_lines`), the tile's street raster extracted by both methods,
-# and `streetlib.evaluate.compare_graphs`: APLS (path-length similarity, 1 = identical),
+# and `streetlib.fidelity.compare_graphs`: APLS (path-length similarity, 1 = identical),
 # intersection F1 within 10 m and 20 m, dead-end F1, and the relative error of total street
 # length. `benchmarks/extraction_roundtrip.py` runs the same comparison on more cities.
 
 # %%
 picked = spread(sorted(tile_ids(manifest), key=lambda t: rng.random()), n_tiles)
-truth = osm_tile_graphs(data_dir, picked, manifest)
+truth = tile_street_graphs(data_dir, picked, manifest)
 rows = []
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")

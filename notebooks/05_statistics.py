@@ -52,16 +52,15 @@ import warnings
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 
 from streetlib.adherence import condition_adherence
 from streetlib.dataset import load_manifest, read_tile, tile_ids
 from streetlib.extract import extract_graph
 from streetlib.metrics import PAPER_METRICS, MetricWarning, compare_sets, layout_metrics
-from streetlib.nn.options import load_profile
-from streetlib.notebook import draw_graph, show, show_table, spread
-from streetlib.plot import plot_metric_distributions, streets_over_land_use
+from streetlib.notebook import show, show_table, spread
+from streetlib.plot import draw_graph, plot_metric_distributions, streets_over_land_use
+from streetlib.profile import load_profile
 from streetlib.repair import repair_connectivity, water_geometry
 from streetlib.synthesize import load_synthesizer
 

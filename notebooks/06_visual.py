@@ -50,9 +50,9 @@ from streetlib import legend
 from streetlib.dataset import load_manifest, read_tile, tile_ids
 from streetlib.extract import extract_graph
 from streetlib.graph import load_graph, save_graph
-from streetlib.nn.options import load_profile
-from streetlib.notebook import draw_graph, plot_sample_rows, show, show_table
-from streetlib.plot import streets_over_land_use
+from streetlib.notebook import show, show_table
+from streetlib.plot import draw_graph, plot_sample_rows, streets_over_land_use
+from streetlib.profile import load_profile
 from streetlib.synthesize import load_synthesizer, pairwise_disagreement
 
 manifest = load_manifest(data_dir)
@@ -136,7 +136,7 @@ show_table(table, caption=f"mean pairwise disagreement of {max(2, n_samples)} sa
 # %%
 export_dir = Path(run_dir) / "export"
 best = None
-for (label, tile_id), row in zip(cases, rows):
+for (_, tile_id), row in zip(cases, rows):
     case_tile = tiles[tile_id]
     for sample in row["samples"]:
         graph = extract_graph(sample, transform=case_tile.transform, crs=case_tile.crs)

@@ -6,7 +6,7 @@ live. These functions turn those claims into numbers that can be compared
 between real and synthesized sets (e.g. with :func:`streetlib.metrics.compare_sets`).
 
 Every function takes the streets either as a **raster** (uint8, 255 street /
-0 background, DESIGN "Rasters") or as a **graph** (DESIGN "Conventions") with
+0 background, docs/design.md "Conventions") or as a **graph** (docs/design.md "Conventions") with
 the tile's affine ``transform`` (``G.graph["transform"]`` is used when the
 argument is omitted), plus condition rasters aligned pixel for pixel: land use
 (uint8 codes of :mod:`streetlib.legend`), population (float32 persons/km²),
@@ -38,9 +38,8 @@ import numpy as np
 import shapely
 from scipy import stats
 
-from streetlib.errors import StreetlibError
+from streetlib.errors import StreetlibError, warn_undefined
 from streetlib.legend import LAND_USE, WATER
-from streetlib.metrics import MetricWarning
 
 __all__ = [
     "DEFAULT_SLOPE_BINS_DEG",
@@ -59,10 +58,6 @@ DEFAULT_SLOPE_BINS_DEG: tuple[float, ...] = (0.0, 2.0, 5.0, 10.0, 20.0, 90.0)
 DEFAULT_CELL_PX = 32
 
 Streets = np.ndarray | nx.Graph
-
-
-def _warn(message: str) -> None:
-    warnings.warn(message, MetricWarning, stacklevel=3)
 
 
 def _key(name: str) -> str:
@@ -102,9 +97,9 @@ def street_length_per_pixel(
         The tile's transform (rasterio ``Affine`` or its first six numbers);
         used for a graph only, default ``G.graph["transform"]``.
     resolution_m : float, keyword-only
-        Metres per pixel of a raster (DESIGN default 5).
+        Metres per pixel of a raster (default 5, docs/design.md).
     street_width_px : int, keyword-only
-        Stroke width of a raster's streets (DESIGN: 3 at 5 m/px).
+        Stroke width of a raster's streets (docs/design.md: 3 at 5 m/px).
     threshold : int, keyword-only
         Street pixels are those above it (the extraction threshold, 127).
 
@@ -221,7 +216,7 @@ def street_share_on_water(
 def _water_share(length: np.ndarray, landuse: np.ndarray, water_codes: Sequence[int]) -> float:
     total = length.sum()
     if total <= 0:
-        _warn("street share on water undefined: no streets; returning NaN")
+        warn_undefined("street share on water undefined: no streets; returning NaN")
         return math.nan
     return float(length[np.isin(landuse, list(water_codes))].sum() / total)
 
@@ -281,7 +276,7 @@ def _spearman(x: np.ndarray, y: np.ndarray, what: str) -> float:
     keep = np.isfinite(x) & np.isfinite(y)
     x, y = x[keep], y[keep]
     if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
-        _warn(f"{what} undefined: fewer than 3 cells or a constant variable; returning NaN")
+        warn_undefined(f"{what} undefined: fewer than 3 cells or a constant variable; returning NaN")
         return math.nan
     return float(stats.spearmanr(x, y).statistic)
 

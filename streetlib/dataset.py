@@ -27,11 +27,11 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
 import shutil
 import warnings
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import geopandas as gpd
 import numpy as np
@@ -43,7 +43,7 @@ from rasterio.transform import Affine
 from tqdm.auto import tqdm
 
 from streetlib import __version__, legend, parallel
-from streetlib.config import Area, Recipe, RemoteFile
+from streetlib.atomic import write_bytes_atomic, write_json_atomic
 from streetlib.errors import StreetlibError
 from streetlib.rasterize import (
     land_use_from_buildings,
@@ -52,6 +52,7 @@ from streetlib.rasterize import (
     rasterize_land_use,
     rasterize_streets,
 )
+from streetlib.recipe import Area, Recipe, RemoteFile
 from streetlib.sources import landuse as landuse_source
 from streetlib.sources import osm as osm_source
 from streetlib.sources.census import read_mesh_blocks
@@ -107,7 +108,7 @@ def build_dataset(
 
     Parameters
     ----------
-    recipe : from :func:`streetlib.config.load_recipe`
+    recipe : from :func:`streetlib.recipe.load_recipe`
     out_dir : the dataset directory
     progress : tqdm bars (downloads, tiles)
     workers : local processes for the tiles; ``None``: all cores (fewer for
@@ -217,7 +218,7 @@ def _build_tiles(
 def read_area(recipe: Recipe, area: Area, *, fetch_options: FetchOptions | None = None) -> AreaSources:
     """Read and project every source of one recipe area.
 
-    Remote sources (:class:`streetlib.config.RemoteFile`) are fetched first
+    Remote sources (:class:`streetlib.recipe.RemoteFile`) are fetched first
     (see :func:`streetlib.sources.download.fetch`) with ``fetch_options``.
     """
     if area.osm is None and area.bbox is None and area.place is None:
@@ -305,7 +306,7 @@ def _has_remote(area: Area) -> bool:
 
 
 def rasterize_tile(recipe: Recipe, context: AreaSources, tile: Tile) -> dict[str, np.ndarray]:
-    """The four aligned bands of one tile, per the DESIGN raster conventions."""
+    """The four aligned bands of one tile, per the raster conventions of docs/design.md."""
     box = shapely.box(*tile.bounds)
     grow = box.buffer(recipe.street_width_px * recipe.resolution_m, join_style="mitre")
     streets = _clip(context.streets, grow)
@@ -386,7 +387,10 @@ def render_tile(
     bands = rasterize_tile(recipe, context, tile)
     street_fraction = float((bands["streets"] > 0).mean())
     mean_density = float(bands["population"].mean())
-    if street_fraction < recipe.min_street_fraction or mean_density < recipe.min_population_density:
+    water = float((bands["landuse"] == legend.WATER).mean())
+    open_land = water + float((bands["landuse"] == legend.PARKLAND).mean())
+    shows_open_land = 0 < recipe.open_land_share <= open_land and water < 0.95
+    if (street_fraction < recipe.min_street_fraction and not shows_open_land) or mean_density < recipe.min_population_density:
         return None
     flags = [f"{key}:{value}" for key, value in context.flags.items() if value != "census" and value != "dem"]
     if (context.dem or context.dem_paths) and np.ptp(bands["elevation"]) == 0:
@@ -694,19 +698,6 @@ def write_geotiff(path: Path, array: np.ndarray, transform: Affine, crs: str) ->
     write_bytes_atomic(path, encode_geotiff(array, transform, crs))
 
 
-def write_bytes_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-
-
-def write_json_atomic(path: Path, data: Any) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=False) + "\n")
-    os.replace(tmp, path)
-
-
 def sha256_file(path: str | Path, chunk_bytes: int = 1 << 20) -> str:
     digest = hashlib.sha256()
     with open(path, "rb") as handle:
@@ -788,3 +779,41 @@ def save_tiles(
     }
     write_json_atomic(out / MANIFEST, manifest)
     return manifest
+
+
+def tile_street_graphs(data_dir: str | Path, tile_ids: Sequence[str], manifest: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The true street graph of each tile: the recipe's OSM centre lines clipped to the tile.
+
+    Reads each area's local OSM file once (areas given by ``place``/``bbox`` only
+    are skipped: that needs the network). Returns {tile id: networkx graph}.
+    """
+    import shapely
+
+    from streetlib.dataset import load_manifest
+    from streetlib.graph import graph_from_lines
+    from streetlib.sources.osm import read_streets
+
+    manifest = manifest or load_manifest(data_dir)
+    recipe = manifest["recipe"]
+    records = {t["id"]: t for t in manifest["tiles"]}
+    areas = {a["name"]: a for a in recipe["areas"]}
+    lines_of: dict[str, Any] = {}
+    graphs = {}
+    for tile_id in tile_ids:
+        record = records[tile_id]
+        area = areas.get(record["area"], {})
+        if not area.get("osm"):
+            continue
+        if record["area"] not in lines_of:
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                streets = read_streets(path=area["osm"], highway_types=recipe["highway_types"])
+            lines = streets.to_crs(record["crs"]).geometry.values
+            lines_of[record["area"]] = (lines, shapely.STRtree(lines))
+        lines, tree = lines_of[record["area"]]
+        box = tuple(record["bounds"])
+        inside = shapely.clip_by_rect(lines[tree.query(shapely.box(*box))], *box)
+        graphs[tile_id] = graph_from_lines(inside, crs=record["crs"], clip_box=box)
+    return graphs

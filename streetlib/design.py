@@ -7,7 +7,7 @@
    metric CRS; the real streets come along for comparison), or from a
    conditions directory (``landuse.tif``, ``population.tif``,
    ``elevation.tif`` on one grid, e.g. written by :func:`save_conditions`).
-2. **Synthesis, tile by tile** (:mod:`streetlib.stitch`): the encoder and
+2. **Synthesis, tile by tile** (:mod:`streetlib.regions`): the encoder and
    G's upsampling head run on overlapping tiles, G's low-resolution trunk in
    one pass; instance norm takes the statistics of the tile-sized window
    around each pixel and dropout masks are drawn by region position, so the
@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import networkx as nx
 import numpy as np
@@ -35,6 +35,7 @@ import pandas as pd
 import rasterio
 from rasterio.transform import Affine, from_origin
 
+from streetlib.atomic import atomic_path
 from streetlib.errors import StreetlibError
 
 CONDITION_BANDS = {"landuse": "uint8", "population": "float32", "elevation": "float32"}
@@ -73,7 +74,7 @@ def region_conditions(recipe, bbox: Sequence[float], *, area: str | None = None)
 
     Parameters
     ----------
-    recipe : :class:`streetlib.config.Recipe` giving sources, CRS, resolution, street width
+    recipe : :class:`streetlib.recipe.Recipe` giving sources, CRS, resolution, street width
     bbox : (west, south, east, north) in degrees (EPSG:4326)
     area : which recipe area's sources to use (default: the first)
 
@@ -175,21 +176,21 @@ def synthesize_region(
     conditions: RegionConditions,
     *,
     n: int = 1,
-    dropout: float | None = 0.95,
+    dropout: float | None = None,
     where: str | Sequence[str] = "all",
     seed: int = 0,
     core_px: int = 512,
     progress: bool = True,
 ) -> np.ndarray:
-    """Street rasters for a region of any size, generated tile by tile (:mod:`streetlib.stitch`).
+    """Street rasters for a region of any size, generated tile by tile (:mod:`streetlib.regions`).
 
     Parameters
     ----------
     synth : a loaded :class:`streetlib.synthesize.Synthesizer`
     conditions : the region's condition rasters
     n : number of layouts
-    dropout, where : the paper's test-time dropout (see :func:`streetlib.synthesize.synthesize`;
-        ``None``: the rate G was trained with)
+    dropout, where : test-time dropout (see :func:`streetlib.synthesize.synthesize`; the default
+        ``None`` is the rate G was trained with)
     seed : layout ``k`` uses seed ``seed + k``
     core_px : side of the tiles the region is computed in, rounded down to the model's step;
         it bounds memory and does not change the result
@@ -199,7 +200,7 @@ def synthesize_region(
     uint8 array (n, H, W), 0..255, > 127 street, on the conditions' grid.
     """
     from streetlib.nn.autoencoder import SCALE
-    from streetlib.stitch import generate_region
+    from streetlib.regions import generate_region
 
     step = synth.step_px
     rate = synth.dropout_rate(dropout)
@@ -303,11 +304,12 @@ def design_region(
     out_dir: str | Path,
     *,
     n: int = 4,
-    dropout: float | None = 0.95,
+    dropout: float | None = None,
     where: str | Sequence[str] = "all",
     seed: int = 0,
     repair: bool = True,
     progress: bool = True,
+    scene: bool = False,
 ) -> pd.DataFrame:
     """Design ``n`` layouts for a region and write them (see the module docstring).
 
@@ -315,11 +317,34 @@ def design_region(
     ``design_XX.shp`` (+ ``design_XX_nodes.shp``), ``design_XX.geojson`` (+
     ``_nodes``), ``design_XX.tif`` (the raster, georeferenced),
     ``design_XX.png``/``.pdf`` (preview), ``conditions/`` and ``metrics.csv``
-    (one row per design, plus ``real`` when the region's real streets are known).
+    (one row per design, plus ``real`` when the region's real streets are known); with
+    ``scene``, ``design_XX.glb`` (a 3D city, :mod:`streetlib.scene`) and ``design_XX.html``
+    (its viewer) too.
 
     Returns
     -------
     DataFrame, the metrics table.
+
+    Examples
+    --------
+    Two layouts for 1.28 km x 1.28 km of flat residential land at 3,000 persons/km², with the
+    shipped model:
+
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from rasterio.transform import from_origin
+    >>> from streetlib.design import RegionConditions, design_region
+    >>> from streetlib.synthesize import load_synthesizer
+    >>> region = RegionConditions(
+    ...     landuse=np.ones((256, 256), np.uint8), population=np.full((256, 256), 3000, np.float32),
+    ...     elevation=np.zeros((256, 256), np.float32), transform=from_origin(500000, 6700000, 5, 5),
+    ...     crs="EPSG:32635")
+    >>> out = tempfile.mkdtemp()
+    >>> table = design_region(load_synthesizer(), region, out, n=2, progress=False)
+    >>> list(table.index)
+    ['design_00', 'design_01']
+    >>> {"design_00.gpkg", "design_00.shp", "design_00.geojson", "design_00.tif"} <= {p.name for p in Path(out).iterdir()}
+    True
     """
     from streetlib.dataset import write_geotiff
     from streetlib.extract import extract_graph
@@ -341,9 +366,12 @@ def design_region(
         for suffix in (".gpkg", ".shp", ".geojson"):
             save_graph(G, out / f"{stem}{suffix}")
         save_figure(plot_design(raster, G, conditions.landuse, conditions.transform, title=stem), out / f"{stem}.png")
+        if scene and G.number_of_edges():
+            from streetlib.scene import build_scene, write_scene, write_viewer
+
+            write_viewer(write_scene(build_scene(G, conditions, seed=seed + k), out / f"{stem}.glb"), out / f"{stem}.html")
         rows.append({"layout": stem, **info, **layout_summary(G, raster, conditions)})
     table = pd.DataFrame(rows).set_index("layout")
-    tmp = out / "metrics.csv.tmp"
-    table.to_csv(tmp)
-    tmp.replace(out / "metrics.csv")
+    with atomic_path(out / "metrics.csv") as tmp:
+        table.to_csv(tmp)
     return table

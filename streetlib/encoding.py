@@ -21,7 +21,7 @@ its noise blown up. Population densities span four orders of magnitude, so
 they are log-scaled against a fixed maximum. A missing DEM (constant 0) gives
 an all-zero elevation band.
 
-Options (:class:`streetlib.nn.options.Encoding`): ``landuse="onehot"``
+Options (:class:`streetlib.profile.Encoding`): ``landuse="onehot"``
 replaces band 2 by ten 0/1 bands (one per code) so that the network does not
 read an order into category codes; ``terrain="slope"`` replaces band 0 by the
 slope magnitude |grad z| / ``slope_scale`` (0.3 rise/run = 1) in [0, 1], and
@@ -36,13 +36,14 @@ extraction threshold of 127 means "network output >= 0".
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 
-from streetlib.nn.options import Encoding
+from streetlib.profile import Encoding
 
 N_LANDUSE_CODES = 10
 MAX_LANDUSE_CODE = N_LANDUSE_CODES - 1

@@ -40,7 +40,7 @@ fail on real streets (measured in ``benchmarks/extraction_roundtrip.py``):
   (``simplify_m``) of the pixel paths: the corner-triangle rule leaves
   4-connected staircases on diagonals, up to 41 % longer than the street.
 
-Graphs follow DESIGN "Conventions": an undirected :class:`networkx.Graph`, node
+Graphs follow docs/design.md "Conventions": an undirected :class:`networkx.Graph`, node
 attributes ``x``, ``y`` (CRS units; pixel centres), edge attributes ``length``
 (metres) and ``geometry`` (shapely LineString from node ``u`` to ``v`` for
 ``u < v``), ``G.graph["crs"]``. An isolated ring is one node with a self-loop; a
@@ -90,7 +90,7 @@ __all__ = [
     "snap_to_border",
 ]
 
-#: metres per pixel assumed when no transform is given (DESIGN "Rasters")
+#: metres per pixel assumed when no transform is given (docs/design.md "Conventions")
 DEFAULT_RESOLUTION_M = 5.0
 
 #: parameters of each method (read-only); ``extract_graph(..., **params)`` overrides them
@@ -178,7 +178,7 @@ def binarize(image: np.ndarray, *, threshold: float = 127) -> np.ndarray:
     Parameters
     ----------
     image : 2-D array (rows, cols)
-        A street raster: uint8 0..255 (DESIGN: 255 street, 0 background), any
+        A street raster: uint8 0..255 (docs/design.md: 255 street, 0 background), any
         other integer or float type on the same 0..255 scale, or bool (True is
         street). Must be finite.
     threshold : float
@@ -323,7 +323,7 @@ def skeletonize(binary: np.ndarray, *, pad_px: int = 0, pad_mode: str = "reflect
     return _zhang_suen(mask)
 
 
-def snap_to_border(edges: "StreetEdges", *, max_px: float) -> "StreetEdges":
+def snap_to_border(edges: StreetEdges, *, max_px: float) -> StreetEdges:
     """Move dead ends within ``max_px`` of the image border onto it.
 
     Thinning with background outside the image ends a street that leaves the
@@ -426,7 +426,7 @@ class PixelGraph:
         """Number of graph neighbours of every pixel, (n,) int."""
         return np.bincount(self.edges.ravel(), minlength=len(self.rc))
 
-    def vertex_graph(self) -> "StreetEdges":
+    def vertex_graph(self) -> StreetEdges:
         """The paper's G_s (figure (c)): vertices joined along the skeleton.
 
         Every vertex pixel is a node; an edge joins two vertices that are
@@ -540,7 +540,7 @@ class StreetEdges:
         cum = _cat(0.0, np.cumsum(step))
         return cum[self.ptr[1:] - 1] - cum[self.ptr[:-1]]
 
-    def select(self, keep: np.ndarray) -> "StreetEdges":
+    def select(self, keep: np.ndarray) -> StreetEdges:
         """The edges where ``keep`` (bool (m,)) is True; nodes unchanged."""
         sizes = np.diff(self.ptr)
         return dataclasses.replace(
@@ -950,7 +950,7 @@ def _merge_degree_two(edges: StreetEdges) -> StreetEdges:
 def georeference(
     edges: StreetEdges, transform: Affine, crs: Any = None, *, smooth_iterations: int = 0, simplify_m: float = 0.0
 ) -> nx.Graph:
-    """Pixel-space edges -> the street graph of DESIGN "Conventions" (figure (f)).
+    """Pixel-space edges -> the street graph of docs/design.md "Conventions" (figure (f)).
 
     Parameters
     ----------
@@ -1169,7 +1169,7 @@ def extract_graph(
     Parameters
     ----------
     image : 2-D array (rows, cols)
-        Street raster, uint8 0/255 by DESIGN (any numeric type on the 0..255
+        Street raster, uint8 0/255 by docs/design.md (any numeric type on the 0..255
         scale, or bool). An image with no street gives an empty graph; one
         that is street everywhere raises.
     transform : rasterio Affine, optional
@@ -1192,13 +1192,28 @@ def extract_graph(
 
     Returns
     -------
-    networkx.Graph following DESIGN "Conventions".
+    networkx.Graph following docs/design.md "Conventions".
 
     Raises
     ------
     StreetlibError
         For input that is not a 2-D numeric finite array, an image that is
         street everywhere, an unknown method or parameter.
+
+    Examples
+    --------
+    A plus of two 3 px streets across a 64 px (320 m) raster: one junction, four ends.
+
+    >>> import numpy as np
+    >>> from streetlib.extract import extract_graph
+    >>> image = np.zeros((64, 64), np.uint8)
+    >>> image[31:34, :] = 255
+    >>> image[:, 31:34] = 255
+    >>> G = extract_graph(image)
+    >>> sorted(d for _, d in G.degree())
+    [1, 1, 1, 1, 4]
+    >>> round(sum(d["length"] for *_, d in G.edges(data=True)))  # metres, pixel centre to pixel centre
+    630
     """
     return extract_steps(image, transform=transform, crs=crs, method=method, **params).graph
 

@@ -1,6 +1,6 @@
 """Street graph conventions, conversions and files.
 
-The convention (DESIGN "Conventions"): an undirected :class:`networkx.Graph`;
+The convention (docs/design.md "Conventions"): an undirected :class:`networkx.Graph`;
 node attributes ``x``, ``y`` in CRS units; edge attributes ``length`` (metres)
 and ``geometry`` (shapely LineString) whose first point is the node with the
 smaller id; ``G.graph["crs"]`` (anything pyproj reads, or None when unknown).
@@ -26,8 +26,9 @@ from __future__ import annotations
 import os
 import tempfile
 import warnings
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import geopandas as gpd
 import networkx as nx
@@ -36,6 +37,7 @@ import pandas as pd
 import shapely
 import shapely.ops
 
+from streetlib.atomic import atomic_path
 from streetlib.errors import StreetlibError
 
 __all__ = [
@@ -318,15 +320,8 @@ def _format(path: Path) -> str:
 
 
 def _atomic(target: Path, write) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".tmp{target.suffix}", dir=target.parent)
-    os.close(fd)
-    os.unlink(tmp)  # the writers want to create the file themselves
-    try:
-        write(Path(tmp))
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_path(target) as tmp:
+        write(tmp)
 
 
 def _write_shapefile(frame: gpd.GeoDataFrame, target: Path) -> list[Path]:

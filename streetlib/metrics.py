@@ -1,6 +1,6 @@
 """Street layout statistics: the paper's five metrics, extras, set comparisons.
 
-The contract is ``DESIGN.md`` ("The statistics, defined once") and the paper's
+The contract is docs/statistics.md and the paper's
 "Statistical Evaluation" section (Yang et al. 2023, after Sawsan 2014). All
 metrics work on the *undirected simple* street graph: a ``MultiGraph`` or
 ``MultiDiGraph`` (osmnx) is reduced first, keeping the shorter of parallel
@@ -37,7 +37,6 @@ Conventions used throughout
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -50,6 +49,8 @@ import scipy.sparse as sp
 import shapely
 from scipy import stats
 from scipy.sparse.csgraph import connected_components, dijkstra
+
+from streetlib.errors import MetricWarning, warn_undefined
 
 __all__ = [
     "EXTRA_METRICS",
@@ -128,14 +129,6 @@ _ENUMERATE_MAX_PAIRS = 2_000_000
 # Metric reach runs Dijkstra on blocks of sources so that its dense distance
 # matrix stays ~ this many floats (32 MB).
 _REACH_BLOCK_FLOATS = 4_000_000
-
-
-class MetricWarning(UserWarning):
-    """A statistic is undefined for this input and was returned as NaN."""
-
-
-def _warn(message: str) -> None:
-    warnings.warn(message, MetricWarning, stacklevel=3)
 
 
 # --------------------------------------------------------------------------- graph arrays
@@ -285,7 +278,7 @@ def to_simple_graph(G: nx.Graph) -> nx.Graph:
     Parameters
     ----------
     G : networkx.Graph, DiGraph, MultiGraph or MultiDiGraph
-        Street graph following DESIGN "Conventions" (node ``x``, ``y`` in metres,
+        Street graph following docs/design.md "Conventions" (node ``x``, ``y`` in metres,
         edge ``length`` in metres, optional ``geometry``).
 
     Returns
@@ -320,7 +313,7 @@ def to_simple_graph(G: nx.Graph) -> nx.Graph:
 def connectivity_index(G: nx.Graph) -> float:
     """Connectivity index t_ci: mean degree over vertices whose degree is not 2.
 
-    Source: paper "Statistical Evaluation", Eq. for t_ci; DESIGN "The statistics".
+    Source: paper "Statistical Evaluation", Eq. for t_ci; docs/statistics.md.
     Isolated vertices (degree 0) count, as the definition says; a self-loop
     adds 2 to its vertex's degree.
 
@@ -341,7 +334,7 @@ def connectivity_index(G: nx.Graph) -> float:
 def _connectivity_index(a: _StreetArrays) -> float:
     degree = a.degree[a.degree != 2]
     if degree.size == 0:
-        _warn("connectivity index undefined: no vertex with degree other than 2; returning NaN")
+        warn_undefined("connectivity index undefined: no vertex with degree other than 2; returning NaN")
         return math.nan
     return float(degree.mean())
 
@@ -350,7 +343,7 @@ def intersection_count(G: nx.Graph) -> int:
     """Intersection count t_id: number of vertices of degree greater than 2.
 
     Source: paper "Statistical Evaluation" (the paper calls this count, per
-    512 x 512 patch, the intersection density); DESIGN "The statistics".
+    512 x 512 patch, the intersection density); docs/statistics.md.
 
     Parameters
     ----------
@@ -367,7 +360,7 @@ def intersection_count(G: nx.Graph) -> int:
 def intersection_density(G: nx.Graph, *, area_km2: float | None = None) -> float:
     """Intersection density: vertices of degree > 2 per km².
 
-    Source: DESIGN "The statistics" (t_id per km²).
+    Source: docs/statistics.md (t_id per km²).
 
     Parameters
     ----------
@@ -404,7 +397,7 @@ def _area_km2(a: _StreetArrays, area_km2: float | None, graph_attrs: Mapping[str
 
 def _intersection_density(a: _StreetArrays, area_km2: float) -> float:
     if not (math.isfinite(area_km2) and area_km2 > 0):
-        _warn(f"intersection density undefined: area {area_km2} km²; returning NaN")
+        warn_undefined(f"intersection density undefined: area {area_km2} km²; returning NaN")
         return math.nan
     return float(np.count_nonzero(a.degree > 2)) / area_km2
 
@@ -412,7 +405,7 @@ def _intersection_density(a: _StreetArrays, area_km2: float) -> float:
 def total_street_length(G: nx.Graph) -> float:
     """Total street length g_sl: sum of edge lengths, in metres.
 
-    Source: paper "Statistical Evaluation"; DESIGN "The statistics". Each
+    Source: paper "Statistical Evaluation"; docs/statistics.md. Each
     undirected street counts once (parallel edges reduced to the shortest).
 
     Parameters
@@ -430,7 +423,7 @@ def total_street_length(G: nx.Graph) -> float:
 
 def _total_street_length(a: _StreetArrays) -> float:
     if not a.lengths_known:
-        _warn("total street length undefined: an edge has no length, geometry or coordinates")
+        warn_undefined("total street length undefined: an edge has no length, geometry or coordinates")
         return math.nan
     return float(a.length_m.sum())
 
@@ -444,8 +437,8 @@ def transportation_convenience(
 ) -> float:
     """Transportation convenience g_tc: mean of d_E / d_D over sampled vertex pairs.
 
-    Source: paper "Statistical Evaluation" (100 pairs, d_E > 0.25 km); DESIGN
-    "The statistics" (seeded; an unreachable pair counts 0).
+    Source: paper "Statistical Evaluation" (100 pairs, d_E > 0.25 km);
+    docs/statistics.md (seeded; an unreachable pair counts 0).
 
     Pairs are unordered pairs of distinct vertices (every graph node, degree-2
     nodes included) with Euclidean distance d_E strictly greater than
@@ -499,7 +492,7 @@ def _sample_pairs(
             if codes.size >= n_pairs:
                 return np.divmod(codes[:n_pairs], n)
         if total > _ENUMERATE_MAX_PAIRS:
-            _warn(f"only {codes.size} eligible vertex pairs found by sampling; using them")
+            warn_undefined(f"only {codes.size} eligible vertex pairs found by sampling; using them")
             return np.divmod(codes, n)
     # few pairs, or eligible ones rare: enumerate them all
     i, j = np.triu_indices(n, k=1)
@@ -513,13 +506,13 @@ def _transportation_convenience(
     a: _StreetArrays, *, n_pairs: int, min_euclidean_m: float, seed: int | np.random.Generator
 ) -> float:
     if not a.lengths_known:
-        _warn("transportation convenience undefined: an edge has no length; returning NaN")
+        warn_undefined("transportation convenience undefined: an edge has no length; returning NaN")
         return math.nan
     rng = np.random.default_rng(seed)
     located = np.flatnonzero(np.all(np.isfinite(a.xy), axis=1))
     i, j = _sample_pairs(a.xy[located], int(n_pairs), float(min_euclidean_m), rng)
     if i.size == 0:
-        _warn(
+        warn_undefined(
             f"transportation convenience undefined: no vertex pair farther apart than "
             f"{min_euclidean_m} m; returning NaN"
         )
@@ -536,8 +529,8 @@ def _transportation_convenience(
 def vertex_metric_reach(G: nx.Graph, *, radius_m: float = DEFAULT_RADIUS_M) -> np.ndarray:
     """Street length reachable from each vertex within ``radius_m`` of network distance.
 
-    Source: paper "Statistical Evaluation" (metric reach, 0.5 km); DESIGN "The
-    statistics" (the reachable part of partly reached edges counted once).
+    Source: paper "Statistical Evaluation" (metric reach, 0.5 km); docs/statistics.md
+    (the reachable part of partly reached edges counted once).
 
     From a source s with network distances d (:func:`scipy.sparse.csgraph.dijkstra`
     with ``limit=radius_m``), an edge (u, v) of length L contributes::
@@ -573,7 +566,7 @@ def vertex_metric_reach(G: nx.Graph, *, radius_m: float = DEFAULT_RADIUS_M) -> n
 def _vertex_metric_reach(a: _StreetArrays, *, radius_m: float) -> np.ndarray:
     r = float(radius_m)
     if not a.lengths_known:
-        _warn("metric reach undefined: an edge has no length; returning NaN")
+        warn_undefined("metric reach undefined: an edge has no length; returning NaN")
         return np.full(a.n, math.nan)
     reach = np.zeros(a.n, dtype=np.float64)
     if a.m == 0 or a.n == 0:
@@ -640,7 +633,7 @@ def _vertex_metric_reach(a: _StreetArrays, *, radius_m: float) -> np.ndarray:
 def metric_reach(G: nx.Graph, *, radius_m: float = DEFAULT_RADIUS_M) -> float:
     """Metric reach g_mr: mean over vertices of the street length reachable within ``radius_m``.
 
-    Source: paper "Statistical Evaluation"; DESIGN "The statistics". The mean
+    Source: paper "Statistical Evaluation"; docs/statistics.md. The mean
     is over all graph nodes (degree-2 nodes included); see
     :func:`vertex_metric_reach` for the per-vertex formula.
 
@@ -661,7 +654,7 @@ def metric_reach(G: nx.Graph, *, radius_m: float = DEFAULT_RADIUS_M) -> float:
 
 def _metric_reach(a: _StreetArrays, *, radius_m: float) -> float:
     if a.n == 0:
-        _warn("metric reach undefined: the graph has no vertices; returning NaN")
+        warn_undefined("metric reach undefined: the graph has no vertices; returning NaN")
         return math.nan
     return float(_vertex_metric_reach(a, radius_m=radius_m).mean())
 
@@ -678,7 +671,7 @@ def layout_metrics(
 ) -> dict[str, float]:
     """All of the paper's statistics of one layout, as a dict.
 
-    Source: paper "Statistical Evaluation"; DESIGN "The statistics". The graph
+    Source: paper "Statistical Evaluation"; docs/statistics.md. The graph
     is reduced once and shared by all metrics (use this rather than the
     single-metric functions when scoring many tiles).
 
@@ -702,6 +695,19 @@ def layout_metrics(
         ``connectivity_index``, ``intersection_count``,
         ``intersection_density_per_km2``, ``total_street_length_m``,
         ``transportation_convenience``, ``metric_reach_m`` (and the extras).
+
+    Examples
+    --------
+    A 3 x 3 grid of 100 m blocks (4 x 4 vertices):
+
+    >>> import networkx as nx
+    >>> from streetlib.metrics import layout_metrics
+    >>> G = nx.grid_2d_graph(4, 4)
+    >>> nx.set_node_attributes(G, {n: {"x": 100.0 * n[0], "y": 100.0 * n[1]} for n in G})
+    >>> nx.set_edge_attributes(G, 100.0, "length")
+    >>> m = layout_metrics(G, seed=0)
+    >>> m["intersection_count"], m["total_street_length_m"], round(m["connectivity_index"], 3)
+    (12, 2400.0, 3.333)
     """
     a = _street_arrays(G)
     result: dict[str, float] = {
@@ -747,7 +753,7 @@ def _node_shares(a: _StreetArrays) -> dict[str, float]:
     # degree-2 interstitial nodes a source leaves in, and of isolated nodes.
     degree = a.degree[(a.degree == 1) | (a.degree >= 3)]
     if degree.size == 0:
-        _warn("dead-end and junction shares undefined: no vertex of degree 1 or >= 3")
+        warn_undefined("dead-end and junction shares undefined: no vertex of degree 1 or >= 3")
         return dict.fromkeys(("dead_end_share", "degree_3_share", "degree_4plus_share"), math.nan)
     return {
         "dead_end_share": float(np.mean(degree == 1)),
@@ -816,7 +822,7 @@ def _orientation_entropy(
     keep = (a.u != a.v) & np.all(np.isfinite(delta), axis=1) & ~(a.length_m < min_length_m)
     keep &= np.any(delta != 0, axis=1)  # coincident ends have no bearing
     if not np.any(keep):
-        _warn("orientation entropy undefined: no edge with a bearing; returning NaN")
+        warn_undefined("orientation entropy undefined: no edge with a bearing; returning NaN")
         return math.nan
     bearing = np.degrees(np.arctan2(delta[keep, 0], delta[keep, 1])) % 360.0
     weights = a.length_m[keep] if weight_by_length else np.ones(bearing.size)
@@ -850,7 +856,7 @@ def largest_component_length_share(G: nx.Graph) -> float:
 def _largest_component_length_share(a: _StreetArrays) -> float:
     total = _total_street_length(a) if a.m else 0.0
     if not (math.isfinite(total) and total > 0):
-        _warn("largest component share undefined: no street length; returning NaN")
+        warn_undefined("largest component share undefined: no street length; returning NaN")
         return math.nan
     _, labels = connected_components(a.csgraph, directed=False)
     per_component = np.bincount(labels[a.u], weights=a.length_m)
@@ -1012,7 +1018,7 @@ def compare_sets(
             ks = stats.ks_2samp(x, y)
             row["ks_statistic"], row["ks_pvalue"] = float(ks.statistic), float(ks.pvalue)
         else:
-            _warn(f"compare_sets: no finite values of {name!r} in one of the sets")
+            warn_undefined(f"compare_sets: no finite values of {name!r} in one of the sets")
         rows[name] = row
     table = pd.DataFrame.from_dict(rows, orient="index")
     table.index.name = "metric"

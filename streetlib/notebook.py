@@ -1,6 +1,7 @@
 """Helpers for the paired notebooks in ``notebooks/`` and the Makefile that runs them.
 
-Notebooks are thin drivers of :mod:`streetlib`; what they need twice lives here:
+Notebooks are thin drivers of :mod:`streetlib` (their figures come from
+:mod:`streetlib.plot`); the tooling around them lives here:
 
 * :func:`show` -- save a figure to ``figures/`` (PNG + PDF) and display it inline,
   whatever the matplotlib backend (the Makefile exports ``MPLBACKEND=Agg``);
@@ -31,18 +32,11 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from streetlib.plot import plot_extraction_steps, plot_reconstructions  # noqa: F401  (re-exported for the notebooks)
+from streetlib.atomic import write_text_atomic
 
 __all__ = [
     "KERNEL",
     "build_report",
-    "draw_graph",
-    "osm_tile_graphs",
-    "plot_extraction_steps",
-    "plot_image_files",
-    "plot_losses",
-    "plot_reconstructions",
-    "plot_sample_rows",
     "spread",
     "check_pairs",
     "notebook_pairs",
@@ -111,189 +105,6 @@ def _display_png(data: bytes) -> None:
 
 # --------------------------------------------------------------------------- figures the notebooks draw
 # (kept here rather than in plot.py while others edit plot.py in the same checkout)
-
-
-def plot_losses(table, columns: Sequence[str], *, title: str = "", logy: bool = True, smooth: int = 0):
-    """Loss curves from a ``losses.csv`` table (``streetlib.train.read_losses``), one line per column.
-
-    Rows where a column is NaN (e.g. ``heldout_l2`` off evaluation steps) are
-    skipped for that column; ``smooth`` > 1 adds a running mean over that many rows.
-    """
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    fig, ax = plt.subplots(figsize=(6, 3.2))
-    for name in columns:
-        if name not in table.columns:
-            continue
-        rows = table[["step", name]].dropna()
-        if rows.empty:
-            continue
-        smoothed = smooth > 1 and len(rows) >= 3 * smooth  # a sparse column (e.g. held-out) is drawn as is
-        (line,) = ax.plot(rows["step"], rows[name], label=name, alpha=0.45 if smoothed else 1.0,
-                          marker="o" if len(rows) < 20 else None, markersize=3)
-        if smoothed:
-            kernel = np.ones(smooth) / smooth
-            ax.plot(rows["step"].to_numpy()[smooth - 1:], np.convolve(rows[name].to_numpy(), kernel, mode="valid"),
-                    color=line.get_color(), label=f"{name} (mean of {smooth})")
-    if logy:
-        ax.set_yscale("log")
-    ax.set_xlabel("step")
-    ax.set_ylabel("loss")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize="small", frameon=False)
-    fig.tight_layout()
-    return fig
-
-
-def plot_image_files(paths: Sequence[str | Path], titles: Sequence[str] | None = None, *, ncols: int = 1, width: float = 10.0):
-    """Saved PNGs (e.g. the sample grids training writes) stacked into one figure."""
-    import matplotlib.pyplot as plt
-
-    paths = [Path(p) for p in paths]
-    if not paths:
-        fig, ax = plt.subplots(figsize=(4, 1))
-        ax.text(0.5, 0.5, "no images", ha="center", va="center")
-        ax.set_axis_off()
-        return fig
-    images = [plt.imread(p) for p in paths]
-    ncols = max(1, min(ncols, len(images)))
-    nrows = -(-len(images) // ncols)
-    aspect = max(im.shape[0] / im.shape[1] for im in images)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width, width / ncols * aspect * nrows + 0.3 * nrows), squeeze=False)
-    for ax in axes.ravel():
-        ax.set_axis_off()
-    for ax, image, title in zip(axes.ravel(), images, titles or [p.stem for p in paths]):
-        ax.imshow(image, interpolation="antialiased")
-        ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    return fig
-
-
-def plot_sample_rows(rows: Sequence[Mapping[str, Any]], *, max_samples: int = 5, titles: Sequence[str] | None = None):
-    """A row per condition set: the real layout, then synthesized ones, all over land-use colours.
-
-    Each row is a mapping with ``label`` (str), ``landuse`` (H, W codes),
-    ``real`` ((H, W) uint8 or None) and ``samples`` ((n, H, W) uint8). Streets
-    are black over the paper's land-use colours; ``titles`` names the sample
-    columns (default "synthesized 1", ...).
-    """
-    import matplotlib.pyplot as plt
-
-    from streetlib.plot import land_use_legend_handles, streets_over_land_use
-
-    n = max(min(len(r["samples"]), max_samples) for r in rows)
-    has_real = any(r.get("real") is not None for r in rows)
-    cols = n + int(has_real)
-    fig, axes = plt.subplots(len(rows), cols, figsize=(2.3 * cols, 2.4 * len(rows) + 0.5), squeeze=False)
-    for ax in axes.ravel():
-        ax.set_xticks([])
-        ax.set_yticks([])
-    for i, row in enumerate(rows):
-        panels = ([("real", row["real"])] if has_real else []) + [
-            ((titles[j] if titles else f"synthesized {j + 1}"), s) for j, s in enumerate(row["samples"][:n])
-        ]
-        for j, (title, image) in enumerate(panels):
-            ax = axes[i, j]
-            if image is None:
-                ax.set_axis_off()
-                continue
-            ax.imshow(streets_over_land_use(image, row["landuse"]), interpolation="nearest")
-            if i == 0 or titles:
-                ax.set_title(title, fontsize=8)
-        axes[i, 0].set_ylabel(row["label"], fontsize=7)
-    codes = __import__("numpy").concatenate([r["landuse"].ravel() for r in rows])
-    fig.legend(handles=land_use_legend_handles(codes), loc="lower center", ncol=6, fontsize=7, frameon=False)
-    fig.tight_layout(rect=(0, 0.06 if len(rows) < 3 else 0.03, 1, 1))
-    return fig
-
-
-def osm_tile_graphs(data_dir: str | Path, tile_ids: Sequence[str], manifest: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The true street graph of each tile: the recipe's OSM centre lines clipped to the tile.
-
-    Reads each area's local OSM file once (areas given by ``place``/``bbox`` only
-    are skipped: that needs the network). Returns {tile id: networkx graph}.
-    """
-    import shapely
-
-    from streetlib.dataset import load_manifest
-    from streetlib.graph import graph_from_lines
-    from streetlib.sources.osm import read_streets
-
-    manifest = manifest or load_manifest(data_dir)
-    recipe = manifest["recipe"]
-    records = {t["id"]: t for t in manifest["tiles"]}
-    areas = {a["name"]: a for a in recipe["areas"]}
-    lines_of: dict[str, Any] = {}
-    graphs = {}
-    for tile_id in tile_ids:
-        record = records[tile_id]
-        area = areas.get(record["area"], {})
-        if not area.get("osm"):
-            continue
-        if record["area"] not in lines_of:
-            import warnings
-
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                streets = read_streets(path=area["osm"], highway_types=recipe["highway_types"])
-            lines = streets.to_crs(record["crs"]).geometry.values
-            lines_of[record["area"]] = (lines, shapely.STRtree(lines))
-        lines, tree = lines_of[record["area"]]
-        box = tuple(record["bounds"])
-        inside = shapely.clip_by_rect(lines[tree.query(shapely.box(*box))], *box)
-        graphs[tile_id] = graph_from_lines(inside, crs=record["crs"], clip_box=box)
-    return graphs
-
-
-def draw_graph(ax, G, *, landuse=None, transform=None, by_component: bool = False, colour: str = "k",
-               linewidth: float = 1.2, highlight: str | None = None) -> None:
-    """Draw a street graph (CRS coordinates) on ``ax``, over land-use colours when given.
-
-    ``by_component`` colours each connected component (largest black, others in
-    distinct colours); ``highlight`` names a boolean edge attribute (e.g.
-    ``"repair"``) drawn in red on top.
-    """
-    import matplotlib.pyplot as plt
-    import networkx as nx
-    import numpy as np
-    from matplotlib.collections import LineCollection
-
-    from streetlib import legend
-
-    if landuse is not None and transform is not None:
-        rows, cols = landuse.shape
-        extent = (transform.c, transform.c + cols * transform.a, transform.f + rows * transform.e, transform.f)
-        ax.imshow(legend.land_use_rgb(landuse), extent=extent, interpolation="nearest", alpha=0.7)
-        ax.set_xlim(extent[0], extent[1])
-        ax.set_ylim(extent[2], extent[3])
-    colours = {}
-    if by_component and G.number_of_nodes():
-        components = sorted(nx.connected_components(G), key=lambda c: -sum(
-            float(d.get("length", 0.0)) for *_, d in G.subgraph(c).edges(data=True)))
-        palette = plt.get_cmap("tab10")
-        for i, component in enumerate(components):
-            for node in component:
-                colours[node] = "k" if i == 0 else palette((i - 1) % 10)
-    normal, special, normal_c = [], [], []
-    for u, v, d in G.edges(data=True):
-        geometry = d.get("geometry")
-        xy = np.asarray(geometry.coords) if geometry is not None else np.array(
-            [[G.nodes[u]["x"], G.nodes[u]["y"]], [G.nodes[v]["x"], G.nodes[v]["y"]]])
-        if highlight and d.get(highlight):
-            special.append(xy)
-        else:
-            normal.append(xy)
-            normal_c.append(colours.get(u, colour))
-    if normal:
-        ax.add_collection(LineCollection(normal, colors=normal_c, linewidths=linewidth))
-    if special:
-        ax.add_collection(LineCollection(special, colors="tab:red", linewidths=linewidth * 1.8))
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if landuse is None or transform is None:
-        ax.autoscale_view()
 
 
 def spread(items: Sequence[Any], n: int) -> list[Any]:
@@ -505,10 +316,7 @@ def build_report(notebooks: Sequence[str | Path], output: str | Path, *, title: 
     exporter.exclude_output_prompt = True
     body, _ = exporter.from_notebook_node(merged)
     output = Path(output)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = output.with_name(f".{output.name}.tmp")
-    tmp.write_text(body, encoding="utf-8")
-    os.replace(tmp, output)
+    write_text_atomic(output, body)
     return output
 
 

@@ -1,9 +1,12 @@
-"""Figures; every function returns a matplotlib Figure and `save_figure(fig, path)` writes PNG and PDF."""
+"""Every figure of streetlib: each ``plot_*`` returns a matplotlib Figure, each ``draw_*`` draws on an axis,
+and :func:`save_figure` writes a figure as PNG and PDF."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -15,18 +18,20 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
 from streetlib import legend  # noqa: E402
+from streetlib.atomic import atomic_path  # noqa: E402
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def save_figure(fig: Figure, path: str | Path, *, dpi: int = 150) -> list[Path]:
     """Write ``fig`` as PNG and PDF (same stem), each atomically; returns both paths."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     written = []
     for suffix in (".png", ".pdf"):
         target = path.with_suffix(suffix)
-        tmp = target.with_name(f".{target.stem}.tmp{suffix}")
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, target)
+        with atomic_path(target) as tmp:
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
         written.append(target)
     return written
 
@@ -102,10 +107,10 @@ SYNTHESIZED_COLOUR = "tab:blue"
 
 
 def plot_metric_distributions(
-    real: "pd.DataFrame | Iterable[Mapping[str, float]]",
-    synthesized: "pd.DataFrame | Iterable[Mapping[str, float]]",
+    real: pd.DataFrame | Iterable[Mapping[str, float]],
+    synthesized: pd.DataFrame | Iterable[Mapping[str, float]],
     *,
-    metrics: "Sequence[str] | None" = None,
+    metrics: Sequence[str] | None = None,
     bins: int = 30,
     labels: tuple[str, str] = ("real", "synthesized"),
     ncols: int | None = None,
@@ -196,7 +201,7 @@ def plot_design(raster: np.ndarray, G, landuse: np.ndarray, transform, *, title:
     left.imshow(streets_over_land_use(raster, landuse), extent=extent, interpolation="nearest")
     left.set_title(f"{title} raster over land use", fontsize=9)
     right.imshow(legend.land_use_rgb(landuse), extent=extent, interpolation="nearest", alpha=0.6)
-    for u, v, data in G.edges(data=True):
+    for *_, data in G.edges(data=True):
         geometry = data.get("geometry")
         if geometry is None:
             continue
@@ -333,3 +338,249 @@ def plot_reconstructions(inputs: Sequence[Mapping[str, Any]], outputs: Sequence[
         axes[row, 0].set_ylabel(tile_id, fontsize=7)
     fig.tight_layout()
     return fig
+
+
+# --------------------------------------------------------------------------- training and samples
+
+
+def plot_cgan_samples(real, plain, dropped, landuse, ids, *, rate: float, step: int) -> Figure:
+    """The sample grid of cGAN training: per held-out tile, real (over land use and alone), G without
+    and with dropout ``rate``, and G over land use. Arrays uint8 (n, H, W); ``landuse`` codes (n, H, W)."""
+    columns = [
+        ("real over land use", lambda i: streets_over_land_use(real[i], landuse[i])),
+        ("real", lambda i: real[i]),
+        ("G(F_s), no dropout", lambda i: plain[i]),
+        (f"G(F_s), dropout {rate:g}", lambda i: dropped[i]),
+        ("G over land use", lambda i: streets_over_land_use(plain[i], landuse[i])),
+    ]
+    n = len(ids)
+    fig, axes = plt.subplots(n, len(columns), figsize=(2.2 * len(columns), 2.3 * n), squeeze=False)
+    for i in range(n):
+        for j, (title, draw) in enumerate(columns):
+            ax = axes[i, j]
+            image = draw(i)
+            if image.ndim == 2:
+                ax.imshow(image, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+            else:
+                ax.imshow(image, interpolation="nearest")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if i == 0:
+                ax.set_title(title, fontsize=8)
+        axes[i, 0].set_ylabel(ids[i], fontsize=6)
+    fig.suptitle(f"cGAN, step {step}: held-out tiles", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_samples(samples: np.ndarray, landuse: np.ndarray | None = None, *, title: str = "", real: np.ndarray | None = None) -> Figure:
+    """(real,) then each sample drawn over land-use colours (or grey when no land use)."""
+    panels = ([("real", real)] if real is not None else []) + [(f"sample {i}", s) for i, s in enumerate(samples)]
+    cols = min(len(panels), 5)
+    rows = -(-len(panels) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.4 * cols, 2.5 * rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_axis_off()
+    for ax, (label, image) in zip(axes.ravel(), panels):
+        if landuse is not None:
+            ax.imshow(streets_over_land_use(image, landuse), interpolation="nearest")
+        else:
+            ax.imshow(image, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
+        ax.set_title(label, fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+# --------------------------------------------------------------------------- 3D scenes
+
+
+def draw_scene(ax, scene, *, elevation_deg: float = 35.0, azimuth_deg: float = -60.0, title: str = "") -> None:
+    """Draw a :func:`streetlib.scene.build_scene` scene on a 3D axis (``projection="3d"``), vertex colours kept.
+
+    A quick offline rendering for figures (matplotlib sorts whole triangles, so close
+    buildings may overlap wrongly); the viewer page of :func:`streetlib.scene.write_viewer`
+    renders it properly.
+    """
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    lo, hi = None, None
+    for name in ("ground", "water", "parks", *sorted(n for n in scene.geometry if n.startswith("streets_")), "buildings"):
+        mesh = scene.geometry.get(name)
+        if mesh is None or not len(mesh.faces):
+            continue
+        # glTF axes (x east, y up, z south) -> plot axes (east, north, up)
+        v = mesh.vertices[:, [0, 2, 1]] * [1.0, -1.0, 1.0]
+        triangles = v[mesh.faces]
+        colours = mesh.visual.vertex_colors[mesh.faces[:, 0]] / 255.0
+        ax.add_collection3d(Poly3DCollection(triangles, facecolors=colours, edgecolors="none", linewidths=0))
+        lo = v.min(0) if lo is None else np.minimum(lo, v.min(0))
+        hi = v.max(0) if hi is None else np.maximum(hi, v.max(0))
+    if lo is not None:
+        span = float(max(hi[0] - lo[0], hi[1] - lo[1]))
+        ax.set_xlim(lo[0], lo[0] + span)
+        ax.set_ylim(lo[1], lo[1] + span)
+        ax.set_zlim(lo[2], lo[2] + span / 3)
+        ax.set_box_aspect((1, 1, 1 / 3))
+    ax.view_init(elev=elevation_deg, azim=azimuth_deg)
+    ax.set_axis_off()
+    if title:
+        ax.set_title(title, fontsize=9)
+
+
+def plot_scenes(scenes: Sequence[Any], titles: Sequence[str]) -> Figure:
+    """Scenes side by side, rendered with :func:`draw_scene`."""
+    fig = plt.figure(figsize=(5.2 * len(scenes), 4.6))
+    for i, (scene, title) in enumerate(zip(scenes, titles)):
+        draw_scene(fig.add_subplot(1, len(scenes), i + 1, projection="3d"), scene, title=title)
+    fig.tight_layout()
+    return fig
+
+
+# --------------------------------------------------------------------------- notebook figures
+
+
+def plot_losses(table, columns: Sequence[str], *, title: str = "", logy: bool = True, smooth: int = 0):
+    """Loss curves from a ``losses.csv`` table (``streetlib.train.read_losses``), one line per column.
+
+    Rows where a column is NaN (e.g. ``heldout_l2`` off evaluation steps) are
+    skipped for that column; ``smooth`` > 1 adds a running mean over that many rows.
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for name in columns:
+        if name not in table.columns:
+            continue
+        rows = table[["step", name]].dropna()
+        if rows.empty:
+            continue
+        smoothed = smooth > 1 and len(rows) >= 3 * smooth  # a sparse column (e.g. held-out) is drawn as is
+        (line,) = ax.plot(rows["step"], rows[name], label=name, alpha=0.45 if smoothed else 1.0,
+                          marker="o" if len(rows) < 20 else None, markersize=3)
+        if smoothed:
+            kernel = np.ones(smooth) / smooth
+            ax.plot(rows["step"].to_numpy()[smooth - 1:], np.convolve(rows[name].to_numpy(), kernel, mode="valid"),
+                    color=line.get_color(), label=f"{name} (mean of {smooth})")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel("step")
+    ax.set_ylabel("loss")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize="small", frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def plot_image_files(paths: Sequence[str | Path], titles: Sequence[str] | None = None, *, ncols: int = 1, width: float = 10.0):
+    """Saved PNGs (e.g. the sample grids training writes) stacked into one figure."""
+    import matplotlib.pyplot as plt
+
+    paths = [Path(p) for p in paths]
+    if not paths:
+        fig, ax = plt.subplots(figsize=(4, 1))
+        ax.text(0.5, 0.5, "no images", ha="center", va="center")
+        ax.set_axis_off()
+        return fig
+    images = [plt.imread(p) for p in paths]
+    ncols = max(1, min(ncols, len(images)))
+    nrows = -(-len(images) // ncols)
+    aspect = max(im.shape[0] / im.shape[1] for im in images)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width, width / ncols * aspect * nrows + 0.3 * nrows), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_axis_off()
+    for ax, image, title in zip(axes.ravel(), images, titles or [p.stem for p in paths]):
+        ax.imshow(image, interpolation="antialiased")
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_sample_rows(rows: Sequence[Mapping[str, Any]], *, max_samples: int = 5, titles: Sequence[str] | None = None):
+    """A row per condition set: the real layout, then synthesized ones, all over land-use colours.
+
+    Each row is a mapping with ``label`` (str), ``landuse`` (H, W codes),
+    ``real`` ((H, W) uint8 or None) and ``samples`` ((n, H, W) uint8). Streets
+    are black over the paper's land-use colours; ``titles`` names the sample
+    columns (default "synthesized 1", ...).
+    """
+    import matplotlib.pyplot as plt
+
+    from streetlib.plot import land_use_legend_handles, streets_over_land_use
+
+    n = max(min(len(r["samples"]), max_samples) for r in rows)
+    has_real = any(r.get("real") is not None for r in rows)
+    cols = n + int(has_real)
+    fig, axes = plt.subplots(len(rows), cols, figsize=(2.3 * cols, 2.4 * len(rows) + 0.5), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_xticks([])
+        ax.set_yticks([])
+    for i, row in enumerate(rows):
+        panels = ([("real", row["real"])] if has_real else []) + [
+            ((titles[j] if titles else f"synthesized {j + 1}"), s) for j, s in enumerate(row["samples"][:n])
+        ]
+        for j, (title, image) in enumerate(panels):
+            ax = axes[i, j]
+            if image is None:
+                ax.set_axis_off()
+                continue
+            ax.imshow(streets_over_land_use(image, row["landuse"]), interpolation="nearest")
+            if i == 0 or titles:
+                ax.set_title(title, fontsize=8)
+        axes[i, 0].set_ylabel(row["label"], fontsize=7)
+    codes = __import__("numpy").concatenate([r["landuse"].ravel() for r in rows])
+    fig.legend(handles=land_use_legend_handles(codes), loc="lower center", ncol=6, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.06 if len(rows) < 3 else 0.03, 1, 1))
+    return fig
+
+
+def draw_graph(ax, G, *, landuse=None, transform=None, by_component: bool = False, colour: str = "k",
+               linewidth: float = 1.2, highlight: str | None = None) -> None:
+    """Draw a street graph (CRS coordinates) on ``ax``, over land-use colours when given.
+
+    ``by_component`` colours each connected component (largest black, others in
+    distinct colours); ``highlight`` names a boolean edge attribute (e.g.
+    ``"repair"``) drawn in red on top.
+    """
+    import matplotlib.pyplot as plt
+    import networkx as nx
+    import numpy as np
+    from matplotlib.collections import LineCollection
+
+    from streetlib import legend
+
+    if landuse is not None and transform is not None:
+        rows, cols = landuse.shape
+        extent = (transform.c, transform.c + cols * transform.a, transform.f + rows * transform.e, transform.f)
+        ax.imshow(legend.land_use_rgb(landuse), extent=extent, interpolation="nearest", alpha=0.7)
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+    colours = {}
+    if by_component and G.number_of_nodes():
+        components = sorted(nx.connected_components(G), key=lambda c: -sum(
+            float(d.get("length", 0.0)) for *_, d in G.subgraph(c).edges(data=True)))
+        palette = plt.get_cmap("tab10")
+        for i, component in enumerate(components):
+            for node in component:
+                colours[node] = "k" if i == 0 else palette((i - 1) % 10)
+    normal, special, normal_c = [], [], []
+    for u, v, d in G.edges(data=True):
+        geometry = d.get("geometry")
+        xy = np.asarray(geometry.coords) if geometry is not None else np.array(
+            [[G.nodes[u]["x"], G.nodes[u]["y"]], [G.nodes[v]["x"], G.nodes[v]["y"]]])
+        if highlight and d.get(highlight):
+            special.append(xy)
+        else:
+            normal.append(xy)
+            normal_c.append(colours.get(u, colour))
+    if normal:
+        ax.add_collection(LineCollection(normal, colors=normal_c, linewidths=linewidth))
+    if special:
+        ax.add_collection(LineCollection(special, colors="tab:red", linewidths=linewidth * 1.8))
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if landuse is None or transform is None:
+        ax.autoscale_view()

@@ -21,8 +21,9 @@ from __future__ import annotations
 import math
 import random
 import warnings
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from typing import Any, Iterator, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -47,10 +48,10 @@ def raster_scores(raster: np.ndarray, tile: Any, *, seed: int = 0, threshold: fl
     dict: :data:`streetlib.metrics.PAPER_METRICS`, the extras of
     :func:`streetlib.metrics.layout_extras`, and ``street_pixel_share``.
     """
+    import networkx as nx
+
     from streetlib.extract import extract_graph
     from streetlib.metrics import layout_extras, layout_metrics
-
-    import networkx as nx
 
     resolution_m = abs(tile.transform.a)
     area_km2 = raster.shape[0] * raster.shape[1] * resolution_m**2 / 1e6

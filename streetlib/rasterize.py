@@ -10,7 +10,7 @@ float32 metres.
 
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 import cv2
 import geopandas as gpd
@@ -41,7 +41,7 @@ def rasterize_streets(
     lines : LineStrings in the tile CRS
     transform : the tile's affine transform (north up)
     shape : (rows, cols)
-    width_px : odd stroke width in pixels (DESIGN: 3 at 5 m/px)
+    width_px : odd stroke width in pixels (docs/design.md: 3 at 5 m/px)
 
     Returns
     -------

@@ -2,7 +2,7 @@
 
 The paper notes that its synthesized layouts sometimes fall apart into pieces
 with no bridge between them. Repair is off in the paper-fidelity path and on in
-``streetlib design``. It works on a street graph in the DESIGN conventions
+``streetlib design``. It works on a street graph in the conventions of docs/design.md
 (undirected, node ``x``/``y`` in a metric CRS, edge ``length`` in metres and
 ``geometry``) and returns a new graph; new edges carry ``repair`` = "dead_end"
 or "bridge", and ``over_water`` = True where no dry link existed.
@@ -193,7 +193,7 @@ def _bridge_components(H: nx.Graph, water, target_share: float, max_link_m: floa
             return
         parent = list(range(len(lengths)))
 
-        def find(i: int) -> int:
+        def find(i: int, parent: list[int] = parent) -> int:
             while parent[i] != i:
                 parent[i] = parent[parent[i]]
                 i = parent[i]

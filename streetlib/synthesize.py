@@ -4,7 +4,10 @@ Paper ("Implementation Details", "Visual Evaluation"): at inference the
 encoder of A and G synthesize street images with dropout kept active, rate
 0.5 to 0.99, 0.95 by default; which blocks carry it controls whether the
 structure (the residual blocks, high-level features) or the texture (the
-upsampling blocks, low-level features) varies.
+upsampling blocks, low-level features) varies. Ours samples by default at the
+rate G was trained with (``dropout=None``; docs/design.md, "Sampling dropout"):
+a G trained at 0.2 draws half its streets at the paper's 0.95
+(:data:`PAPER_DROPOUT`).
 
 Here only dropout is stochastic: BatchNorm stays in eval mode (running
 statistics), masks come from a ``torch.Generator`` seeded by ``seed``, so the
@@ -23,8 +26,9 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import torch
@@ -37,7 +41,7 @@ from streetlib.nn.generator import Generator
 from streetlib.nn.options import Profile
 
 #: the paper's default inference dropout rate
-DEFAULT_DROPOUT = 0.95
+PAPER_DROPOUT = 0.95
 #: rates the diversity measure reports by default (the paper's range 0.5-0.99, and 0)
 DIVERSITY_RATES = (0.0, 0.5, 0.8, 0.9, 0.95, 0.99)
 
@@ -94,7 +98,7 @@ class Synthesizer:
         conditions: Any,
         *,
         n: int = 8,
-        dropout: float | None = DEFAULT_DROPOUT,
+        dropout: float | None = None,
         where: str | Sequence[str] = "all",
         seed: int = 0,
         batch_size: int = 8,
@@ -109,7 +113,7 @@ class Synthesizer:
         conditions: Any,
         *,
         n: int = 8,
-        dropout: float | None = DEFAULT_DROPOUT,
+        dropout: float | None = None,
         where: str | Sequence[str] = "all",
         seed: int = 0,
         batch_size: int = 8,
@@ -157,7 +161,8 @@ def load_synthesizer(
     """
     from streetlib.models import resolve_checkpoint
     from streetlib.nn import define_autoencoder
-    from streetlib.train import CGAN, checkpoint_profile, freeze, load_checkpoint, load_weights, resolve_device
+    from streetlib.train.checkpoint import CGAN, checkpoint_profile, freeze, load_checkpoint, load_weights
+    from streetlib.train.loop import resolve_device
 
     path = resolve_checkpoint(checkpoint)
     payload = load_checkpoint(path, kind=CGAN)
@@ -176,7 +181,7 @@ def synthesize(
     conditions: Any,
     *,
     n: int = 8,
-    dropout: float | None = DEFAULT_DROPOUT,
+    dropout: float | None = None,
     where: str | Sequence[str] = "all",
     seed: int = 0,
     device: str = "cpu",
@@ -189,9 +194,9 @@ def synthesize(
     checkpoint : cGAN checkpoint path (``runs/NAME/cgan/last.pt``) or a loaded :class:`Synthesizer`
     conditions : TileArrays, mapping of raw bands, or encoded tensor (C, H, W)
     n : number of samples
-    dropout : rate in [0, 1) of the active dropout layers (paper: 0.95); 0 = deterministic;
-        ``None`` = the rate G was trained with. A G trained at a low rate (the sample
-        profile: 0.2) draws little at 0.95 in its texture blocks: use ``None`` there.
+    dropout : rate in [0, 1) of the active dropout layers; 0 = deterministic; ``None`` (the
+        default) = the rate G was trained with. The paper samples at 0.95 (:data:`PAPER_DROPOUT`),
+        at which a G trained at a low rate (the sample profile: 0.2) draws little.
     where : ``"all"`` (structure + texture blocks), ``"structure"`` (the residual
         blocks trained with dropout), ``"texture"`` (the upsampling blocks trained
         with dropout), or a list of block names such as ``["res0", "up1"]``
@@ -335,25 +340,3 @@ def write_samples(samples: np.ndarray, out_dir: str | Path, *, stem: str, transf
     return written
 
 
-def plot_samples(samples: np.ndarray, landuse: np.ndarray | None = None, *, title: str = "", real: np.ndarray | None = None):
-    """Figure: (real,) then each sample drawn over land-use colours (or grey when no land use)."""
-    import matplotlib.pyplot as plt
-
-    from streetlib.plot import streets_over_land_use
-
-    panels = ([("real", real)] if real is not None else []) + [(f"sample {i}", s) for i, s in enumerate(samples)]
-    cols = min(len(panels), 5)
-    rows = -(-len(panels) // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(2.4 * cols, 2.5 * rows), squeeze=False)
-    for ax in axes.ravel():
-        ax.set_axis_off()
-    for ax, (label, image) in zip(axes.ravel(), panels):
-        if landuse is not None:
-            ax.imshow(streets_over_land_use(image, landuse), interpolation="nearest")
-        else:
-            ax.imshow(image, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
-        ax.set_title(label, fontsize=8)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    return fig

@@ -26,8 +26,8 @@ def helsinki_pbf() -> Path:
 @pytest.fixture(scope="session")
 def sample_dataset(tmp_path_factory) -> Path:
     """The sample recipe built once per test session (about 15 s)."""
-    from streetlib.config import load_recipe
     from streetlib.dataset import build_dataset
+    from streetlib.recipe import load_recipe
 
     out = tmp_path_factory.mktemp("sample") / "dataset"
     build_dataset(load_recipe(REPO / "data_recipes" / "sample.yaml"), out, progress=False)

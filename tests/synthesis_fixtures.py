@@ -13,7 +13,7 @@ import numpy as np
 from rasterio.transform import from_origin
 
 from streetlib.dataset import TileArrays, save_tiles
-from streetlib.nn.options import (
+from streetlib.profile import (
     AutoencoderOptions,
     DiscriminatorOptions,
     GeneratorOptions,

@@ -7,7 +7,7 @@ import pytest
 import shapely
 import shapely.affinity
 
-from streetlib.evaluate import apls, apls_half, compare_graphs, node_scores
+from streetlib.fidelity import apls, apls_half, compare_graphs, node_scores
 from streetlib.graph import graph_from_lines
 
 
@@ -90,7 +90,7 @@ def test_length_recall_and_precision():
 def test_point_matching_is_one_to_one_and_maximal():
     import numpy as np
 
-    from streetlib.evaluate import match_points, point_scores
+    from streetlib.fidelity import match_points, point_scores
 
     a = np.array([[0.0, 0.0], [12.0, 0.0]])
     b = np.array([[6.0, 0.0], [20.0, 0.0]])  # b[0] is near both; only the pairing (a0, b0), (a1, b1) matches two

@@ -9,7 +9,7 @@ import pytest
 import rasterio
 import torch
 
-from streetlib.config import load_recipe
+from streetlib import legend
 from streetlib.dataset import (
     MANIFEST,
     TileDataset,
@@ -20,6 +20,7 @@ from streetlib.dataset import (
     spatial_split,
 )
 from streetlib.errors import StreetlibError
+from streetlib.recipe import load_recipe
 
 
 def test_sample_manifest_describes_every_tile(sample_dataset):
@@ -163,3 +164,17 @@ def test_corrupt_manifest_is_one_clear_error(tmp_path):
     (tmp_path / MANIFEST).write_text(json.dumps({"format": "other"}))
     with pytest.raises(StreetlibError, match="unknown dataset format"):
         load_manifest(tmp_path)
+
+
+def test_tiles_that_show_open_land_are_kept_below_the_street_threshold(tmp_path, tiny_osm_xml):
+    # the park (about 280 x 330 m) fills a good part of some 64 px (320 m) tiles
+    base = "name: tiny\ntile_size_px: 64\nmin_street_fraction: 0.5\nareas: [{name: a, osm: tiny.osm}]\n"
+    (tmp_path / "strict.yaml").write_text(base)
+    with pytest.raises(StreetlibError, match="produced no tiles"):
+        build_dataset(load_recipe(tmp_path / "strict.yaml"), tmp_path / "strict", progress=False)
+    (tmp_path / "open.yaml").write_text(base + "open_land_share: 0.3\n")
+    manifest = build_dataset(load_recipe(tmp_path / "open.yaml"), tmp_path / "open", progress=False)
+    assert manifest["tiles"]
+    for record in manifest["tiles"]:
+        landuse = read_tile(tmp_path / "open", record["id"], manifest).landuse
+        assert (landuse == legend.PARKLAND).mean() >= 0.3 and record["street_fraction"] < 0.5

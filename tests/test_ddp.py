@@ -7,10 +7,10 @@ import sys
 
 import pytest
 import yaml
-
-from streetlib.nn.options import profile_to_dict
-from streetlib.train import load_checkpoint, train_autoencoder
 from synthesis_fixtures import make_dataset, tiny_profile
+
+from streetlib.profile import profile_to_dict
+from streetlib.train import load_checkpoint, train_autoencoder
 
 
 @pytest.mark.slow

@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 import torch
 import torch.nn.functional as F
-from rasterio.transform import from_origin
 from torch import nn
 
 from streetlib.design import (
@@ -26,7 +25,7 @@ from streetlib.design import (
 from streetlib.errors import StreetlibError
 from streetlib.extract import extract_graph
 from streetlib.nn import define_autoencoder, define_generator
-from streetlib.nn.options import load_profile
+from streetlib.profile import load_profile
 from streetlib.synthesize import Synthesizer
 
 
@@ -148,7 +147,7 @@ def _raw_region(synth: Synthesizer, region: RegionConditions, *, dropout: float,
     """G's float output over a region computed in tiles of ``core_px`` (before rounding to uint8)."""
     from streetlib.design import encode_region
     from streetlib.nn.autoencoder import SCALE
-    from streetlib.stitch import generate_region
+    from streetlib.regions import generate_region
 
     rows, cols = region.shape
     out = generate_region(
@@ -199,7 +198,7 @@ def test_a_tile_sized_region_is_the_plain_forward(real_region):
 
 
 def test_region_conditions_from_a_recipe_and_bbox_round_trip(tmp_path, tiny_osm_xml):
-    from streetlib.config import load_recipe
+    from streetlib.recipe import load_recipe
 
     (tmp_path / "r.yaml").write_text("name: t\nareas: [{name: a, osm: tiny.osm}]\n")
     with pytest.warns(UserWarning, match="no DEM"):

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from streetlib.encoding import encode_conditions, slope, streets_to_target, target_to_streets
-from streetlib.nn.options import Encoding
+from streetlib.profile import Encoding
 
 
 def bands(size=8):

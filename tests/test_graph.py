@@ -139,7 +139,7 @@ def test_to_osmnx_runs_osmnx():
     D = to_osmnx(G)
     assert isinstance(D, nx.MultiDiGraph)
     assert D.number_of_edges() == 2 * sum(1 for u, v in G.edges() if u != v) + sum(1 for u, v in G.edges() if u == v)
-    for u, v, d in D.edges(data=True):
+    for u, _, d in D.edges(data=True):
         assert shapely.Point(d["geometry"].coords[0]).distance(shapely.Point(D.nodes[u]["x"], D.nodes[u]["y"])) < 1e-9
         assert "osmid" not in d
     assert {n: d["street_count"] for n, d in D.nodes(data=True)} == dict(G.degree())

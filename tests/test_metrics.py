@@ -73,7 +73,7 @@ def random_planar(seed: int, n: int = 60, size_m: float = 1500.0) -> nx.Graph:
 
 
 def networkx_metric_reach(G: nx.Graph, radius_m: float) -> np.ndarray:
-    """Straightforward reference: networkx Dijkstra per vertex, then the DESIGN formula per edge."""
+    """Straightforward reference: networkx Dijkstra per vertex, then the formula of docs/statistics.md per edge."""
     out = []
     for s in G.nodes:
         d = nx.single_source_dijkstra_path_length(G, s, cutoff=radius_m, weight="length")
@@ -416,8 +416,9 @@ def test_compare_sets_defaults_to_paper_metrics_and_skips_nan():
 
 
 def test_metric_distribution_figure(tmp_path):
-    from streetlib.plot import REAL_COLOUR, SYNTHESIZED_COLOUR, plot_metric_distributions, save_figure
     import matplotlib.colors as mcolors
+
+    from streetlib.plot import REAL_COLOUR, SYNTHESIZED_COLOUR, plot_metric_distributions, save_figure
 
     rng = np.random.default_rng(1)
     real = pd.DataFrame({m: rng.normal(1, 0.2, 50) for m in M.PAPER_METRICS})

@@ -8,7 +8,7 @@ import torch
 from streetlib.errors import StreetlibError
 from streetlib.nn import define_autoencoder, define_discriminator, define_generator, define_networks
 from streetlib.nn.blocks import ControlledDropout
-from streetlib.nn.options import (
+from streetlib.profile import (
     AutoencoderOptions,
     DiscriminatorOptions,
     GeneratorOptions,
@@ -205,7 +205,7 @@ def test_spectral_discriminator_bounds_every_conv_and_round_trips(tmp_path):
 
 
 def test_profile_extends_another_and_overrides_only_what_it_names(tmp_path):
-    from streetlib.nn.options import load_profile
+    from streetlib.profile import load_profile
 
     (tmp_path / "base.yaml").write_text("name: base\ntile_size_px: 64\ndiscriminator: {width: 8, max_width: 32}\n")
     (tmp_path / "sub").mkdir()

@@ -27,7 +27,7 @@ STAGES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "01_dataset": ((), ()),
     "02_autoencoder": ((), ("streetlib.train",)),
     "03_cgan": (("02_autoencoder",), ("streetlib.train", "streetlib.synthesize")),
-    "04_extraction": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph", "streetlib.evaluate")),
+    "04_extraction": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph", "streetlib.fidelity")),
     "05_statistics": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.metrics", "streetlib.adherence",
                                      "streetlib.repair")),
     "06_visual": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph")),

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import zipfile
 from pathlib import Path
-from xml.sax.saxutils import escape
 
 import geopandas as gpd
 import numpy as np
@@ -14,8 +12,8 @@ import pytest
 import shapely
 
 from streetlib import legend
-from streetlib.config import PAPER_HIGHWAY_TYPES, RemoteFile, load_recipe
 from streetlib.errors import StreetlibError
+from streetlib.recipe import PAPER_HIGHWAY_TYPES, RemoteFile, load_recipe
 from streetlib.sources.census import land_use_codes, read_counts, read_mesh_blocks
 from streetlib.sources.download import FetchOptions, fetch, remote_files
 from streetlib.sources.elevation import copernicus_glo30_url, copernicus_glo30_urls
@@ -130,28 +128,17 @@ def test_a_country_extract_is_streamed_with_the_same_streets(monkeypatch):
 
 
 def write_xlsx(path: Path, sheets: list[list[list[object]]]) -> None:
-    """A minimal Office Open XML workbook (what Excel writes, less styles): shared strings, one XML per sheet."""
-    strings: list[str] = []
+    """A workbook with one worksheet per list of rows (openpyxl, as Excel would save it)."""
+    import openpyxl
 
-    def cell(ref: str, value: object) -> str:
-        if isinstance(value, str):
-            if value.startswith("inline:"):
-                return f'<c r="{ref}" t="inlineStr"><is><t>{escape(value[7:])}</t></is></c>'
-            strings.append(value)
-            return f'<c r="{ref}" t="s"><v>{len(strings) - 1}</v></c>'
-        return f'<c r="{ref}"><v>{value}</v></c>'
-
-    ns = 'xmlns="http://schemas.openxmlformats.org/spreadsheetml/2006/main"'
-    with zipfile.ZipFile(path, "w") as archive:
-        for number, rows in enumerate(sheets, start=1):
-            body = "".join(
-                f'<row r="{r}">' + "".join(cell(f"{chr(65 + c)}{r}", v) for c, v in enumerate(row) if v is not None) + "</row>"
-                for r, row in enumerate(rows, start=1) if row
-            )
-            archive.writestr(f"xl/worksheets/sheet{number}.xml", f"<worksheet {ns}><sheetData>{body}</sheetData></worksheet>")
-        items = "".join(f"<si><t>{escape(s)}</t></si>" for s in strings)
-        archive.writestr("xl/sharedStrings.xml", f'<sst {ns} count="{len(strings)}">{items}</sst>')
-        archive.writestr("xl/workbook.xml", f"<workbook {ns}><sheets/></workbook>")
+    book = openpyxl.Workbook()
+    book.remove(book.active)
+    for number, rows in enumerate(sheets, start=1):
+        sheet = book.create_sheet(f"Sheet{number}")
+        for r, row in enumerate(rows, start=1):
+            for c, value in enumerate(row, start=1):
+                sheet.cell(r, c, value)
+    book.save(path)
 
 
 def test_mesh_block_counts_workbook_is_read_like_the_abs_layout(tmp_path):
@@ -162,7 +149,7 @@ def test_mesh_block_counts_workbook_is_read_like_the_abs_layout(tmp_path):
     write_xlsx(tmp_path / "counts.xlsx", [
         [["Contents"], ["Table 1", "New South Wales"]],
         notes + [header, ["10000010000", "Residential", 0.0209, 44, 63, 1], ["10000021000", "Commercial", 0.0829, 0, 0, 1]] + footer,
-        notes + [header, [10000022000, "Commercial", 0.0388, 5, 6, 1], ["inline:10000024000", "Residential", 0.0376, 15, 22, 1]] + footer,
+        notes + [header, [10000022000, "Commercial", 0.0388, 5, 6, 1], ["10000024000", "Residential", 0.0376, 15, 22, 1]] + footer,
     ])
     persons = read_counts(str(tmp_path / "counts.xlsx"), "MB_CODE_2021", "Person")
     assert persons.to_dict() == {"10000010000": 63.0, "10000021000": 0.0, "10000022000": 6.0, "10000024000": 22.0}

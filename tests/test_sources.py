@@ -12,8 +12,8 @@ import pytest
 import shapely
 
 from streetlib import legend
-from streetlib.config import PAPER_HIGHWAY_TYPES
 from streetlib.errors import StreetlibError
+from streetlib.recipe import PAPER_HIGHWAY_TYPES
 from streetlib.sources.landuse import classify_land_use, read_coastline, read_land_use, sea_polygons
 from streetlib.sources.osm import read_streets
 

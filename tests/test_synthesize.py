@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import rasterio
 import torch
+from synthesis_fixtures import make_dataset, tiny_profile
 
 from streetlib.dataset import read_tile
 from streetlib.encoding import target_to_streets
@@ -17,7 +18,6 @@ from streetlib.synthesize import (
     write_conditions,
 )
 from streetlib.train import train_autoencoder, train_cgan
-from synthesis_fixtures import make_dataset, tiny_profile
 
 
 @pytest.fixture(scope="module")

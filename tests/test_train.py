@@ -10,6 +10,7 @@ import time
 
 import pytest
 import torch
+from synthesis_fixtures import make_dataset, tiny_profile
 
 from streetlib.errors import StreetlibError
 from streetlib.train import (
@@ -21,7 +22,6 @@ from streetlib.train import (
     train_autoencoder,
     train_cgan,
 )
-from synthesis_fixtures import make_dataset, tiny_profile
 
 
 @pytest.fixture(scope="module")
@@ -236,7 +236,7 @@ def test_sigterm_checkpoints_and_stops(data, tmp_path):
     profile = tiny_profile(data, tmp_path / "run", ae_steps=100000)
     import yaml
 
-    from streetlib.nn.options import profile_to_dict
+    from streetlib.profile import profile_to_dict
 
     config = tmp_path / "profile.yaml"
     config.write_text(yaml.safe_dump(profile_to_dict(profile)))

@@ -14,7 +14,7 @@ import sys
 from streetlib.errors import StreetlibError
 
 #: sub-command modules, in the order ``streetlib --help`` lists them
-COMMANDS = ("data", "train", "export", "synthesize", "extract", "stats", "design")
+COMMANDS = ("data", "train", "export", "synthesize", "extract", "stats", "design", "scene")
 
 
 def build_parser() -> argparse.ArgumentParser:

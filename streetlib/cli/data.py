@@ -71,8 +71,8 @@ def _add_source_options(parser: argparse.ArgumentParser) -> None:
 
 
 def run_build(args: argparse.Namespace) -> int:
-    from streetlib.config import load_recipe
     from streetlib.dataset import build_dataset
+    from streetlib.recipe import load_recipe
 
     recipe = load_recipe(args.recipe)
     if args.hold_out:
@@ -109,7 +109,7 @@ def run_build(args: argparse.Namespace) -> int:
 
 
 def run_download(args: argparse.Namespace) -> int:
-    from streetlib.config import load_recipe
+    from streetlib.recipe import load_recipe
     from streetlib.sources.download import FetchOptions, fetch, remote_files
 
     recipe = load_recipe(args.recipe)

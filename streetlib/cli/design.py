@@ -28,6 +28,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--where", default="all", help="dropout blocks: all, structure, texture or names like res0,up1")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-repair", action="store_true", help="keep the extracted graph as is (paper fidelity)")
+    parser.add_argument("--scene", action="store_true",
+                        help="also write each layout as a 3D city: design_XX.glb and a viewer page design_XX.html")
     parser.add_argument("--device", default="cpu", help="auto, cpu or cuda")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     parser.set_defaults(func=run)
@@ -48,8 +50,8 @@ def _bbox(text: str | None) -> tuple[float, float, float, float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from streetlib.config import load_recipe
     from streetlib.design import design_region, load_conditions, region_conditions
+    from streetlib.recipe import load_recipe
     from streetlib.synthesize import load_synthesizer
 
     if args.recipe:
@@ -62,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"region {cols} x {rows} px ({conditions.area_km2:.2f} km², {conditions.crs}); designing {args.n} layouts")
     table = design_region(
         synth, conditions, args.out, n=args.n, dropout=args.dropout, where=where, seed=args.seed,
-        repair=not args.no_repair, progress=not args.quiet,
+        repair=not args.no_repair, progress=not args.quiet, scene=args.scene,
     )
     columns = {
         "vertex_count": ("vertices", "{:.0f}"),

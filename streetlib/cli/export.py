@@ -17,6 +17,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", required=True, help="model file, e.g. streetlib/models/world.pt")
     parser.add_argument("--recipe", help="the data recipe it was trained on (recorded with its SHA-256)")
     parser.add_argument("--machine", help="where it was trained, for the record (e.g. '2-core x86_64 VM, CPU')")
+    parser.add_argument("--test-tiles", metavar="DATA", help="also bundle 16 tiles of this dataset's test split "
+                        "beside the model (NAME_test_tiles.npz), for the notebooks and the card")
     parser.set_defaults(func=run)
 
 
@@ -31,4 +33,9 @@ def run(args: argparse.Namespace) -> int:
     size = Path(out).stat().st_size
     warn = f" (over the {MAX_BYTES // 2**20} MB limit for a shipped file)" if size > MAX_BYTES else ""
     print(f"exported {args.checkpoint} -> {out}: {size / 2**20:.1f} MB{warn}")
+    if args.test_tiles:
+        from streetlib.models import write_test_tiles
+
+        tiles = write_test_tiles(args.test_tiles, Path(out).with_name(f"{Path(out).stem}_test_tiles.npz"))
+        print(f"test tiles of {args.test_tiles} -> {tiles} ({tiles.stat().st_size / 2**20:.1f} MB)")
     return 0

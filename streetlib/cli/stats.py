@@ -12,7 +12,6 @@ to stderr as ``FILE: message``.
 from __future__ import annotations
 
 import argparse
-import os
 import shutil
 import sys
 import warnings
@@ -20,6 +19,7 @@ from pathlib import Path
 
 import networkx as nx
 
+from streetlib.atomic import atomic_path
 from streetlib.errors import StreetlibError
 
 #: up to this many files the table shows one column per file; beyond, a summary
@@ -113,9 +113,7 @@ def run(args: argparse.Namespace) -> int:
     print(shown.to_string(float_format=lambda v: f"{v:.6g}", line_width=width))
     if args.csv:
         out = Path(args.csv)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_name(f".{out.name}.tmp")
-        table.to_csv(tmp)
-        os.replace(tmp, out)
+        with atomic_path(out) as tmp:
+            table.to_csv(tmp)
         print(f"wrote {out}")
     return 0

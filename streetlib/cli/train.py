@@ -24,7 +24,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from streetlib.nn.options import load_profile
+    from streetlib.profile import load_profile
     from streetlib.train import train_autoencoder, train_cgan
 
     profile = load_profile(args.profile)

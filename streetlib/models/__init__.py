@@ -51,3 +51,78 @@ def resolve_checkpoint(checkpoint: str | Path | None) -> Path:
     if isinstance(checkpoint, str) and not path.exists() and path.suffix == "" and path.name == checkpoint:
         return model_path(checkpoint)
     return path
+
+
+# --------------------------------------------------------------------------- test tiles shipped with a model
+
+
+def test_tiles_path(name: str = DEFAULT_MODEL) -> Path:
+    """``streetlib/models/NAME_test_tiles.npz``: tiles of the areas the model was tested on."""
+    return MODELS_DIR / f"{name}_test_tiles.npz"
+
+
+def write_test_tiles(data_dir: str | Path, out: str | Path, *, n: int = 16, split: str = "test", seed: int = 0) -> Path:
+    """Bundle ``n`` tiles of a dataset's ``split`` (default: the test areas) with a model, for the
+    notebooks and the model card: a machine without the training data still shows the model on
+    cities it never saw.
+
+    Picks tiles with at least 5 % street pixels that do not overlap each other, as evenly over
+    the split's areas as their counts allow, seeded. The file holds the four bands (uint8 and
+    float32), each tile's id, area, CRS and transform; OSM-derived, so © OpenStreetMap
+    contributors, ODbL 1.0.
+    """
+    import numpy as np
+    import shapely
+
+    from streetlib.atomic import atomic_path
+    from streetlib.dataset import load_manifest, read_tile
+
+    manifest = load_manifest(data_dir)
+    records = [t for t in manifest["tiles"] if t["split"] == split and t["street_fraction"] >= 0.05]
+    if not records:
+        raise StreetlibError(f"dataset {data_dir} has no {split} tiles with 5 % street pixels to bundle")
+    rng = np.random.default_rng(seed)
+    by_area: dict[str, list] = {}
+    for record in rng.permutation(np.array(records, dtype=object)):
+        by_area.setdefault(record["area"], []).append(record)
+    chosen: list = []
+    while len(chosen) < n and any(by_area.values()):
+        for area in sorted(by_area):
+            candidates = by_area[area]
+            while candidates:
+                record = candidates.pop()
+                box = shapely.box(*record["bounds"])
+                if all(c["area"] != area or box.intersection(shapely.box(*c["bounds"])).area == 0 for c in chosen):
+                    chosen.append(record)
+                    break
+            if len(chosen) == n:
+                break
+    tiles = [read_tile(data_dir, r["id"], manifest) for r in chosen]
+    arrays = {band: np.stack([getattr(t, band) for t in tiles]) for band in ("streets", "landuse", "population", "elevation")}
+    with atomic_path(out) as tmp:
+        np.savez_compressed(
+            tmp, **arrays, ids=np.array([t.id for t in tiles]), areas=np.array([r["area"] for r in chosen]),
+            crs=np.array([t.crs for t in tiles]), transforms=np.array([list(t.transform)[:6] for t in tiles]),
+            licence=np.array("OSM-derived rasters: (c) OpenStreetMap contributors, ODbL 1.0"),
+        )
+    return Path(out)
+
+
+def test_tiles(name: str = DEFAULT_MODEL):
+    """The tiles bundled with a shipped model (:func:`write_test_tiles`), as
+    :class:`streetlib.dataset.TileArrays` with their area in ``id`` (``area/tile``)."""
+    import numpy as np
+    from rasterio.transform import Affine
+
+    from streetlib.dataset import TileArrays
+
+    path = test_tiles_path(name)
+    if not path.is_file():
+        raise StreetlibError(f"model {name!r} ships no test tiles ({path})")
+    with np.load(path) as data:
+        return [
+            TileArrays(id=f"{area}/{tile_id}", streets=data["streets"][i], landuse=data["landuse"][i],
+                       population=data["population"][i], elevation=data["elevation"][i],
+                       transform=Affine(*data["transforms"][i]), crs=str(crs))
+            for i, (tile_id, area, crs) in enumerate(zip(data["ids"], data["areas"], data["crs"]))
+        ]

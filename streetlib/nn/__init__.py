@@ -3,8 +3,8 @@
 One factory per family builds it from a profile's options:
 :func:`define_autoencoder`, :func:`define_generator`,
 :func:`define_discriminator`; :func:`define_networks` builds all three for a
-:class:`~streetlib.nn.options.Profile`. Options live in
-:mod:`streetlib.nn.options`.
+:class:`~streetlib.profile.Profile`. Options live in
+:mod:`streetlib.profile`.
 
 Shapes for a tile of S px (S a multiple of 8), C_in condition channels
 (:attr:`Encoding.channels`), C_f feature channels, patch P::
@@ -22,7 +22,7 @@ from torch import nn
 from streetlib.nn.autoencoder import Autoencoder, Decoder, Encoder, define_autoencoder
 from streetlib.nn.discriminator import Discriminator, define_discriminator
 from streetlib.nn.generator import Generator, define_generator
-from streetlib.nn.options import Profile
+from streetlib.profile import Profile
 
 __all__ = [
     "Autoencoder",

@@ -15,8 +15,8 @@ from torch import nn
 from torch.nn.utils import parametrize
 
 from streetlib.errors import StreetlibError
-from streetlib.nn.blocks import ConvBNReLU, DownBlock, ResBlock, UpBlock, widths
-from streetlib.nn.options import AutoencoderOptions
+from streetlib.nn.blocks import ConvNormAct, DownBlock, ResBlock, UpBlock, widths
+from streetlib.profile import AutoencoderOptions
 
 #: F_s is the tile downsampled this many times
 SCALE = 8
@@ -29,7 +29,7 @@ class Encoder(nn.Module):
     def __init__(self, in_channels: int, options: AutoencoderOptions):
         super().__init__()
         w = widths(options.width, options.max_width, N_DOWN)
-        self.input = ConvBNReLU(in_channels, w[0], 7)
+        self.input = ConvNormAct(in_channels, w[0], 7)
         self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1]) for i in range(N_DOWN)))
         self.res = nn.Sequential(*(ResBlock(w[-1]) for _ in range(options.res_blocks)))
         self.output = nn.Sequential(nn.Conv2d(w[-1], options.feature_channels, 3, padding=1), nn.Tanh())
@@ -57,7 +57,7 @@ class Decoder(nn.Module):
     def __init__(self, out_channels: int, options: AutoencoderOptions):
         super().__init__()
         w = widths(options.width, options.max_width, N_DOWN)[::-1]
-        self.input = ConvBNReLU(options.feature_channels, w[0], 3)
+        self.input = ConvNormAct(options.feature_channels, w[0], 3)
         self.res = nn.Sequential(*(ResBlock(w[0]) for _ in range(options.res_blocks)))
         self.up = nn.Sequential(*(UpBlock(w[i], w[i + 1]) for i in range(N_DOWN)))
         self.output = nn.Conv2d(w[-1], out_channels, 7, padding=3, padding_mode="reflect")

@@ -3,10 +3,10 @@
 The paper builds everything from convolution-BatchNorm-ReLU blocks and
 residual blocks with a dropout layer (its Fig. 2c). Blocks here:
 
-- :class:`ConvBNReLU`: conv -> BatchNorm -> ReLU (or LeakyReLU)
-- :class:`DownBlock`: a stride-2 ConvBNReLU (halves H and W)
-- :class:`UpBlock`: nearest x2 upsampling -> ConvBNReLU -> dropout
-- :class:`ResBlock`: x + (ConvBNReLU -> dropout -> conv -> BN)(x)
+- :class:`ConvNormAct`: conv -> BatchNorm -> ReLU (or LeakyReLU)
+- :class:`DownBlock`: a stride-2 ConvNormAct (halves H and W)
+- :class:`UpBlock`: nearest x2 upsampling -> ConvNormAct -> dropout
+- :class:`ResBlock`: x + (ConvNormAct -> dropout -> conv -> BN)(x)
 - :class:`ControlledDropout`: the dropout layer of the last two, whose rate
   and on/off state synthesis can change after training.
 - :class:`ConditionMaps`, :class:`SPADE`, :class:`SPADEResBlock`,
@@ -21,7 +21,7 @@ because transposed convs leave a checkerboard pattern that is very visible on
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import torch
 import torch.nn.functional as F
@@ -50,8 +50,8 @@ class ControlledDropout(nn.Module):
         self.forced = False
         self.generator: torch.Generator | None = None
         #: optional ``masks(layer, x) -> bool keep mask of x's shape``, used instead of random
-        #: draws (e.g. masks by region position, :mod:`streetlib.stitch`)
-        self.masks: Callable[["ControlledDropout", torch.Tensor], torch.Tensor] | None = None
+        #: draws (e.g. masks by region position, :mod:`streetlib.regions`)
+        self.masks: Callable[[ControlledDropout, torch.Tensor], torch.Tensor] | None = None
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         active = (self.training or self.forced) and self.p > 0
@@ -69,7 +69,7 @@ class ControlledDropout(nn.Module):
         return f"p={self.p}"
 
 
-class ConvBNReLU(nn.Sequential):
+class ConvNormAct(nn.Sequential):
     """conv (k x k, 'same' padding at stride 1) -> BatchNorm -> ReLU.
 
     ``negative_slope > 0`` gives LeakyReLU (the discriminator); ``norm``
@@ -100,7 +100,7 @@ class ConvBNReLU(nn.Sequential):
         super().__init__(*layers)
 
 
-class DownBlock(ConvBNReLU):
+class DownBlock(ConvNormAct):
     """Halves H and W: 4x4 conv, stride 2 -> BatchNorm -> ReLU. (B, C_in, H, W) -> (B, C_out, H/2, W/2)."""
 
     def __init__(self, in_channels: int, out_channels: int, **kwargs):
@@ -108,11 +108,11 @@ class DownBlock(ConvBNReLU):
 
 
 class UpBlock(nn.Module):
-    """Doubles H and W: nearest x2 -> 3x3 ConvBNReLU -> dropout. (B, C_in, H, W) -> (B, C_out, 2H, 2W)."""
+    """Doubles H and W: nearest x2 -> 3x3 ConvNormAct -> dropout. (B, C_in, H, W) -> (B, C_out, 2H, 2W)."""
 
     def __init__(self, in_channels: int, out_channels: int, dropout: float = 0.0, *, norm: str = "batch"):
         super().__init__()
-        self.conv = ConvBNReLU(in_channels, out_channels, 3, norm=norm)
+        self.conv = ConvNormAct(in_channels, out_channels, 3, norm=norm)
         self.dropout = ControlledDropout(dropout)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -129,7 +129,7 @@ class ResBlock(nn.Module):
 
     def __init__(self, channels: int, dropout: float = 0.0, *, norm: str = "batch"):
         super().__init__()
-        self.conv1 = ConvBNReLU(channels, channels, 3, norm=norm)
+        self.conv1 = ConvNormAct(channels, channels, 3, norm=norm)
         self.dropout = ControlledDropout(dropout)
         self.conv2 = nn.Sequential(
             nn.Conv2d(channels, channels, 3, padding=1, bias=norm == "none", padding_mode="reflect"),

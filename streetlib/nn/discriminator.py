@@ -33,8 +33,8 @@ from torch.nn.utils.parametrizations import spectral_norm
 
 from streetlib.errors import StreetlibError
 from streetlib.nn.autoencoder import SCALE, check_tile_size
-from streetlib.nn.blocks import ConvBNReLU, DownBlock, widths
-from streetlib.nn.options import DiscriminatorOptions
+from streetlib.nn.blocks import ConvNormAct, DownBlock, widths
+from streetlib.profile import DiscriminatorOptions
 
 N_DOWN = 3
 LEAK = 0.2
@@ -65,7 +65,7 @@ class Discriminator(nn.Module):
         head: list[nn.Module] = []
         in_channels = w[-1] + feature_channels
         for _ in range(options.head_blocks):
-            head += [ConvBNReLU(in_channels, w[-1], 3, norm=block_norm, negative_slope=LEAK), nn.Dropout(options.dropout)]
+            head += [ConvNormAct(in_channels, w[-1], 3, norm=block_norm, negative_slope=LEAK), nn.Dropout(options.dropout)]
             in_channels = w[-1]
         head.append(nn.Conv2d(in_channels, 1, 3, padding=1))
         self.head = nn.Sequential(*head)

@@ -25,7 +25,7 @@ level that distinguishes them.
 from __future__ import annotations
 
 import contextlib
-from typing import Iterator, Sequence
+from collections.abc import Iterator, Sequence
 
 import torch
 from torch import nn
@@ -36,7 +36,7 @@ from streetlib.nn.blocks import (
     SPADE,
     ConditionMaps,
     ControlledDropout,
-    ConvBNReLU,
+    ConvNormAct,
     DownBlock,
     ResBlock,
     SPADEResBlock,
@@ -44,7 +44,7 @@ from streetlib.nn.blocks import (
     UpBlock,
     widths,
 )
-from streetlib.nn.options import GeneratorOptions
+from streetlib.profile import GeneratorOptions
 
 #: the upsampling blocks beyond F_s's resolution: 1/8 -> 1
 N_UP_TO_TILE = 3
@@ -55,7 +55,7 @@ class Generator(nn.Module):
 
     ``forward(f)`` is ``head(trunk(f, h), h)`` with ``h = condition_maps(f)`` (``None``
     for the paper's conditioning at the input only); region synthesis
-    (:mod:`streetlib.stitch`) runs the three parts separately.
+    (:mod:`streetlib.regions`) runs the three parts separately.
     """
 
     def __init__(self, feature_channels: int, options: GeneratorOptions, tile_size_px: int):
@@ -69,7 +69,7 @@ class Generator(nn.Module):
         res_rate = [p if i in options.dropout_res_blocks else 0.0 for i in range(options.res_blocks)]
         up_rate = [p if i in options.dropout_up_blocks else 0.0 for i in range(d + N_UP_TO_TILE)]
         self.spade = options.conditioning == "spade"
-        self.input = ConvBNReLU(feature_channels, w[0], 7, norm=norm)
+        self.input = ConvNormAct(feature_channels, w[0], 7, norm=norm)
         self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1], norm=norm) for i in range(d)))
         if self.spade:
             hidden = options.condition_channels
@@ -158,7 +158,7 @@ class Generator(nn.Module):
     @contextlib.contextmanager
     def sampling(
         self, rate: float, where: str | Sequence[str] = "all", generator: torch.Generator | None = None
-    ) -> Iterator["Generator"]:
+    ) -> Iterator[Generator]:
         """Inference with dropout kept on: eval mode (BatchNorm uses its running statistics), and
         dropout of rate ``rate`` in the blocks ``where`` only (rate 0 elsewhere), masks drawn from
         ``generator``. Restores the previous mode and rates on exit."""

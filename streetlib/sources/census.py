@@ -11,9 +11,8 @@ joins them on the code: density is persons / polygon area in persons per km²
 code of :mod:`streetlib.legend` (the paper's legend is exactly the Mesh Block
 categories).
 
-The ``.xlsx`` is read with the standard library (:func:`read_xlsx_rows`): an
-Office Open XML workbook is a zip of XML sheets, and only cell values are
-needed, so no spreadsheet dependency is added.
+The ``.xlsx`` is read with pandas (``read_excel``, openpyxl): every worksheet,
+the rows below its header row.
 """
 
 from __future__ import annotations
@@ -21,10 +20,8 @@ from __future__ import annotations
 import functools
 import os
 import re
-import xml.etree.ElementTree as ElementTree
-import zipfile
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Iterator, Sequence
 
 import geopandas as gpd
 import numpy as np
@@ -174,22 +171,7 @@ def read_counts(path: str, code_column: str, persons_column: str) -> pd.Series:
 def _read_counts_cached(path: str, _size: int, _mtime: int, code_column: str, persons_column: str) -> pd.Series:
     # cached: the three paper cities share one national counts workbook
     if path.lower().endswith(".xlsx"):
-        codes, persons = [], []
-        header: list[str] | None = None
-        for sheet, row in read_xlsx_rows(path):
-            if header is None or header[0] != sheet:
-                if code_column in row and persons_column in row:
-                    header = [sheet, *row]
-                continue
-            columns = header[1:]
-            record = dict(zip(columns, row))
-            code = _normalise_code(record.get(code_column))
-            if code and code.isdigit():
-                codes.append(code)
-                persons.append(record.get(persons_column))
-        if header is None:
-            raise StreetlibError(f"counts workbook {path} has no header row with {code_column!r} and {persons_column!r}")
-        table = pd.DataFrame({code_column: codes, persons_column: persons})
+        table = _read_counts_workbook(path, code_column, persons_column)
     else:
         try:
             table = pd.read_csv(path, dtype={code_column: str}, usecols=[code_column, persons_column])
@@ -202,62 +184,22 @@ def _read_counts_cached(path: str, _size: int, _mtime: int, code_column: str, pe
     return pd.Series(values.to_numpy(), index=index.to_numpy()).groupby(level=0).last()
 
 
-_MAIN = "{http://schemas.openxmlformats.org/spreadsheetml/2006/main}"
-
-
-def read_xlsx_rows(path: str) -> Iterator[tuple[str, list[str]]]:
-    """Cell values of every worksheet of an ``.xlsx`` file, row by row, as text.
-
-    Yields
-    ------
-    (sheet file name, list of str) per row; missing cells in a row are ``""``.
-    Numbers come as written in the file (``"63"``, ``"0.0209"``).
-    """
+def _read_counts_workbook(path: str, code_column: str, persons_column: str) -> pd.DataFrame:
+    """The code and persons columns of every worksheet, below its header row, where the code is a code."""
     try:
-        archive = zipfile.ZipFile(path)
-    except (zipfile.BadZipFile, OSError) as error:
+        sheets = pd.read_excel(path, sheet_name=None, header=None, dtype=str, engine="openpyxl")
+    except Exception as error:  # zipfile.BadZipFile, openpyxl's InvalidFileException, OSError
         raise StreetlibError(f"cannot read workbook {path}: {error}") from None
-    with archive:
-        shared: list[str] = []
-        if "xl/sharedStrings.xml" in archive.namelist():
-            with archive.open("xl/sharedStrings.xml") as handle:
-                for _, element in ElementTree.iterparse(handle):
-                    if element.tag == f"{_MAIN}si":
-                        shared.append("".join(t.text or "" for t in element.iter(f"{_MAIN}t")))
-                        element.clear()
-        sheets = sorted(
-            (n for n in archive.namelist() if re.fullmatch(r"xl/worksheets/sheet\d+\.xml", n)),
-            key=lambda n: int(re.search(r"(\d+)\.xml$", n)[1]),
-        )
-        for sheet in sheets:
-            with archive.open(sheet) as handle:
-                for _, element in ElementTree.iterparse(handle):
-                    if element.tag != f"{_MAIN}row":
-                        continue
-                    cells: dict[int, str] = {}
-                    for position, cell in enumerate(element.iter(f"{_MAIN}c")):
-                        column = _column_index(cell.get("r")) if cell.get("r") else position
-                        cells[column] = _cell_text(cell, shared)
-                    element.clear()
-                    if cells:
-                        yield sheet, [cells.get(i, "") for i in range(max(cells) + 1)]
-
-
-def _column_index(reference: str) -> int:
-    letters = re.match(r"[A-Z]+", reference)[0]
-    index = 0
-    for letter in letters:
-        index = index * 26 + ord(letter) - ord("A") + 1
-    return index - 1
-
-
-def _cell_text(cell: ElementTree.Element, shared: list[str]) -> str:
-    kind = cell.get("t")
-    if kind == "inlineStr":
-        return "".join(t.text or "" for t in cell.iter(f"{_MAIN}t"))
-    value = cell.find(f"{_MAIN}v")
-    if value is None or value.text is None:
-        return ""
-    if kind == "s":
-        return shared[int(value.text)]
-    return value.text
+    parts = []
+    for sheet in sheets.values():
+        is_header = sheet.apply(lambda row: code_column in row.values and persons_column in row.values, axis=1)
+        if not is_header.any():
+            continue
+        at = int(is_header.to_numpy().argmax())
+        body = sheet.iloc[at + 1 :].set_axis(sheet.iloc[at].to_list(), axis=1)
+        codes = body[code_column].map(_normalise_code)
+        is_code = codes.str.isdigit().fillna(False).astype(bool)
+        parts.append(pd.DataFrame({code_column: codes, persons_column: body[persons_column]})[is_code])
+    if not parts:
+        raise StreetlibError(f"counts workbook {path} has no header row with {code_column!r} and {persons_column!r}")
+    return pd.concat(parts, ignore_index=True)

@@ -1,7 +1,7 @@
 """Source files fetched once into a cache: checksummed, resumable, atomic.
 
 A recipe names a remote source as a mapping ``{url, sha256, path}``
-(:class:`streetlib.config.RemoteFile`). :func:`fetch` turns it into a local
+(:class:`streetlib.recipe.RemoteFile`). :func:`fetch` turns it into a local
 file, trying in this order:
 
 1. the data root (``--data-root DIR`` or ``$STREETLIB_DATA_ROOT``): the file at
@@ -28,13 +28,14 @@ import os
 import re
 import time
 import urllib.parse
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 from tqdm.auto import tqdm
 
-from streetlib.config import Area, ElevationSource, Recipe, RemoteFile
 from streetlib.errors import StreetlibError
+from streetlib.recipe import Area, ElevationSource, Recipe, RemoteFile
 
 CACHE_ENV = "STREETLIB_CACHE"
 DATA_ROOT_ENV = "STREETLIB_DATA_ROOT"
@@ -63,7 +64,7 @@ class FetchOptions:
     retries: int = 3
     backoff_s: float = 2.0
 
-    def resolved(self) -> "FetchOptions":
+    def resolved(self) -> FetchOptions:
         data_root = self.data_root if self.data_root is not None else os.environ.get(DATA_ROOT_ENV) or None
         offline = self.offline if self.offline is not None else os.environ.get(OFFLINE_ENV, "") not in ("", "0")
         return dataclasses.replace(

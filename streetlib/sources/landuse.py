@@ -9,7 +9,7 @@ which OSM draws with land on the left and water on the right.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import geopandas as gpd
 import numpy as np

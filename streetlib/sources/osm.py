@@ -20,8 +20,8 @@ import os
 import re
 import tempfile
 import warnings
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import geopandas as gpd
 import pandas as pd

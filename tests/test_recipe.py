@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from streetlib.config import PAPER_HIGHWAY_TYPES, load_recipe
 from streetlib.errors import StreetlibError
+from streetlib.recipe import PAPER_HIGHWAY_TYPES, load_recipe
 
 
 def write(tmp_path, text):

@@ -7,7 +7,14 @@ import torch
 import torch.nn.functional as F
 
 from streetlib.errors import StreetlibError
-from streetlib.stitch import cell_totals, cells_to_elements, local_moments, region_uniform, tiles, window_origins
+from streetlib.regions import (
+    cell_totals,
+    cells_to_elements,
+    local_moments,
+    region_uniform,
+    tile_windows,
+    window_origins,
+)
 
 
 def test_windows_cover_the_region_and_the_last_one_is_aligned_to_the_end():
@@ -21,7 +28,7 @@ def test_windows_cover_the_region_and_the_last_one_is_aligned_to_the_end():
 
 
 def test_tile_cores_partition_the_region_and_windows_add_a_clamped_halo():
-    layout = tiles((96, 160), 64, 16)
+    layout = tile_windows((96, 160), 64, 16)
     covered = torch.zeros(96, 160, dtype=torch.int64)
     for wr, wc, cr, cc in layout:
         covered[cr, cc] += 1

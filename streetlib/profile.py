@@ -1,0 +1,282 @@
+"""Every option of the synthesis module, in one place.
+
+A training *profile* (``configs/*.yaml``) is read into :class:`Profile` with
+:func:`load_profile`; unknown keys and wrong types fail with one line
+(:func:`streetlib.recipe.from_dict`). Values the paper states carry a
+"paper" comment; every other value is ours (see the README table
+"ours, not the paper's").
+
+This module imports nothing heavy (no torch), so configs can be validated and
+printed anywhere.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any, Literal
+
+from streetlib.errors import StreetlibError
+from streetlib.recipe import from_dict, read_yaml
+
+# ----------------------------------------------------------------- encoding
+
+#: persons/km² mapped to 1.0 by the log1p population scaling (dense European and
+#: Australian inner-city cores reach 20-40 thousand; higher values clip at 1)
+POPULATION_MAX_PER_KM2 = 50_000.0
+#: metres of relief that map to 1.0 (elevation is centred on the tile mean first)
+ELEVATION_SCALE_M = 100.0
+#: rise/run that maps to 1.0 in the slope band (0.3 is about 17 degrees)
+SLOPE_SCALE = 0.3
+
+
+@dataclasses.dataclass(frozen=True)
+class Encoding:
+    """How raw condition bands become network input (:func:`streetlib.encoding.encode_conditions`).
+
+    ``landuse``: ``code`` = one band, code / 9 (the paper's single land-use
+    image); ``onehot`` = ten 0/1 bands, one per code.
+    ``terrain``: ``elevation`` = one band, (elevation - tile mean) / elevation_scale_m
+    (the paper's elevation image); ``slope`` = one band of slope magnitude /
+    slope_scale; ``elevation+slope`` = both.
+    """
+
+    landuse: Literal["code", "onehot"] = "code"
+    terrain: Literal["elevation", "slope", "elevation+slope"] = "elevation"
+    population_max: float = POPULATION_MAX_PER_KM2
+    elevation_scale_m: float = ELEVATION_SCALE_M
+    slope_scale: float = SLOPE_SCALE
+
+    def __post_init__(self) -> None:
+        for name in ("population_max", "elevation_scale_m", "slope_scale"):
+            if getattr(self, name) <= 0:
+                raise StreetlibError(f"encoding.{name} must be positive, got {getattr(self, name)}")
+
+    @property
+    def channels(self) -> int:
+        """Number of network input channels this encoding produces."""
+        terrain = 2 if self.terrain == "elevation+slope" else 1
+        landuse = 10 if self.landuse == "onehot" else 1
+        return terrain + 1 + landuse
+
+
+# ----------------------------------------------------------------- networks
+
+
+@dataclasses.dataclass(frozen=True)
+class AutoencoderOptions:
+    """Autoencoder A: condition bands -> F_s at 1/8 resolution -> reconstruction.
+
+    Three downsampling blocks (the paper's 512 -> 64) are fixed by the 1/8
+    scale; channels double per block from ``width`` up to ``max_width``.
+    """
+
+    width: int = 32  # channels after the input layer
+    max_width: int = 256
+    res_blocks: int = 3  # per side (encoder and decoder)
+    feature_channels: int = 16  # channels of F_s
+
+
+@dataclasses.dataclass(frozen=True)
+class GeneratorOptions:
+    """Generator G: F_s -> street raster (full tile).
+
+    ``down_blocks`` halve F_s further; then ``res_blocks`` residual blocks;
+    then ``down_blocks + 3`` upsampling blocks back to the full tile.
+    Dropout (rate ``train_dropout`` while training, paper: 0.5) sits in the
+    residual blocks listed in ``dropout_res_blocks`` (paper: six, "structure")
+    and in the upsampling blocks listed in ``dropout_up_blocks`` (paper: two,
+    "texture"). At synthesis time any residual or upsampling block may carry
+    dropout (``where=``).
+    """
+
+    width: int = 64  # channels after the input layer; doubles per down block
+    max_width: int = 512
+    down_blocks: int = 2
+    res_blocks: int = 9
+    dropout_res_blocks: tuple[int, ...] = (3, 4, 5, 6, 7, 8)
+    dropout_up_blocks: tuple[int, ...] = (0, 1)
+    train_dropout: float = 0.5  # paper (commented-out training text): 0.5
+    norm: Literal["batch", "instance", "none"] = "batch"  # paper: conv-BatchNorm-ReLU blocks
+    min_width: int = 8  # narrowest upsampling block (the full-resolution blocks halve the width down to this)
+    conditioning: Literal["input", "spade"] = "input"  # paper: F_s at the input only; spade: after every norm too
+    condition_channels: int = 32  # spade only: channels of the condition maps shared by the SPADE layers
+
+
+@dataclasses.dataclass(frozen=True)
+class DiscriminatorOptions:
+    """Conditional PatchGAN D: one real/fake score per ``patch_px`` square of the tile.
+
+    Each patch goes through three stride-2 blocks; the matching F_s patch is
+    concatenated where the patch reaches 1/8 resolution; ``head_blocks`` 3x3
+    blocks follow, each with dropout ``dropout`` (paper: 0.5).
+    """
+
+    width: int = 64
+    max_width: int = 512
+    patch_px: int = 64  # paper: 64 x 64 patches
+    patch_stride_px: int = 0  # a patch every this many px; 0 = patch_px (patches tile the tile; the paper leaves it open)
+    dropout: float = 0.5  # paper: 0.5
+    head_blocks: int = 2  # 3x3 conv blocks after F_s is joined
+    norm: Literal["batch", "instance", "none", "spectral"] = "batch"  # D's blocks (paper: BatchNorm); spectral = every conv spectrally normalised
+    scores: Literal["patch", "position"] = "patch"  # one score per patch, or per 1/8-resolution position in it
+    input_noise: float = 0.0  # std of Gaussian noise on D's inputs while training (instance noise); 0 = paper
+
+    @property
+    def stride_px(self) -> int:
+        """Distance between neighbouring patches in px (``patch_stride_px``, 0 meaning ``patch_px``)."""
+        return self.patch_stride_px or self.patch_px
+
+
+# ----------------------------------------------------------------- training
+
+
+@dataclasses.dataclass(frozen=True)
+class Optim:
+    """Adam with a learning-rate schedule; paper: lr 2e-4, betas (0.5, 0.999), x0.1 every 300 steps.
+
+    ``schedule``: ``step`` multiplies the rate by ``lr_gamma`` every ``lr_step`` steps (the
+    paper's); ``linear`` keeps it constant up to step ``decay_from``, then lowers it linearly to
+    zero at the phase's last step (pix2pix's schedule).
+    """
+
+    lr: float = 2e-4
+    betas: tuple[float, float] = (0.5, 0.999)
+    lr_step: int = 300
+    lr_gamma: float = 0.1
+    schedule: Literal["step", "linear"] = "step"
+    decay_from: int = 0  # linear only
+
+
+@dataclasses.dataclass(frozen=True)
+class Phase:
+    """One training phase (autoencoder pretraining or cGAN training)."""
+
+    steps: int = 1000
+    batch_size: int = 8  # per process; under DDP the global batch is batch_size x world size
+    optim: Optim = Optim()
+    log_every: int = 1  # rows of losses.csv
+    sample_every: int = 100  # a sample grid PNG every N steps (0: never)
+    checkpoint_every: int = 100  # last.pt every N steps (also at the end and on SIGINT/SIGTERM)
+    eval_every: int = 50  # autoencoder only: held-out L2, keeps best.pt
+    l1_weight: float = 0.0  # cGAN only: weight of an L1 term added to L_G; 0 = the paper
+    ema_decay: float = 0.0  # cGAN only: keep an exponential moving average of G's weights; 0 = off (the paper)
+    # cGAN only: every N steps score G's layouts on held-out tiles (streetlib.quality.validation_score),
+    # append them to validation.csv and keep the best as best.pt; 0 = never
+    validate_every: int = 0
+
+
+@dataclasses.dataclass(frozen=True)
+class Loader:
+    workers: int = 0  # DataLoader worker processes (0: load in the training process)
+    augment: bool = True  # flips and 90-degree rotations, seeded per (seed, epoch, tile)
+    select_split: str = "test"  # held-out split for keeping the best autoencoder (paper: test set)
+    sample_tiles: int = 4  # held-out tiles shown in sample grids
+    validation_tiles: int = 160  # held-out tiles (spread evenly over select_split) that validate_every scores
+    # training tiles need at least this share of pixels in a land-use class other than "other": a tile
+    # whose land use is unmapped would teach G that "other" stands for its streets (0: keep every tile)
+    min_landuse_mapped: float = 0.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Precision:
+    """CUDA only (ignored on CPU): bf16 autocast and channels_last memory format."""
+
+    bf16: bool = True
+    channels_last: bool = True
+
+
+@dataclasses.dataclass(frozen=True)
+class Profile:
+    """A whole training profile: data, networks, both phases."""
+
+    name: str
+    tile_size_px: int = 512  # paper: 512
+    seed: int = 0
+    data: str = ""  # dataset directory (overridable with --data)
+    run: str = ""  # run directory (overridable with --run); default runs/<name>
+    device: Literal["auto", "cpu", "cuda"] = "auto"
+    threads: int = 0  # torch.set_num_threads for training; 0 keeps torch's default (one per core)
+    encoding: Encoding = Encoding()
+    autoencoder: AutoencoderOptions = AutoencoderOptions()
+    generator: GeneratorOptions = GeneratorOptions()
+    discriminator: DiscriminatorOptions = DiscriminatorOptions()
+    train_autoencoder: Phase = Phase()
+    train_cgan: Phase = Phase()
+    loader: Loader = Loader()
+    precision: Precision = Precision()
+    source_path: str = ""  # filled in by load_profile
+
+    def __post_init__(self) -> None:
+        where = f"profile {self.source_path or self.name}"
+        if self.tile_size_px < 8 or self.tile_size_px % 8:
+            raise StreetlibError(f"{where}: tile_size_px must be a positive multiple of 8, got {self.tile_size_px}")
+        for phase in ("train_autoencoder", "train_cgan"):
+            p = getattr(self, phase)
+            if p.steps < 0 or p.batch_size < 1:
+                raise StreetlibError(f"{where}: {phase}.steps must be >= 0 and batch_size >= 1")
+            if p.optim.lr_step < 1 or not 0 < p.optim.lr_gamma <= 1:
+                raise StreetlibError(f"{where}: {phase}.optim.lr_step must be >= 1 and lr_gamma in (0, 1]")
+            if p.optim.schedule == "linear" and not 0 <= p.optim.decay_from < max(p.steps, 1):
+                raise StreetlibError(
+                    f"{where}: {phase}.optim.decay_from must be in [0, steps) for the linear schedule, "
+                    f"got {p.optim.decay_from} with steps {p.steps}"
+                )
+            if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every) < 0:
+                raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate_every >= 0")
+            if p.l1_weight < 0:
+                raise StreetlibError(f"{where}: {phase}.l1_weight must be >= 0")
+            if not 0 <= p.ema_decay < 1:
+                raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
+
+    def replace(self, **changes: Any) -> Profile:
+        return dataclasses.replace(self, **changes)
+
+
+def load_profile(path: str | Path) -> Profile:
+    """Read and validate a training profile YAML (e.g. ``configs/sample.yaml``).
+
+    A profile may start from another with ``extends: OTHER.yaml`` (a path
+    relative to the profile's own file) and give only what differs: mappings
+    merge key by key, any other value (lists included) replaces the base's.
+    """
+    profile = from_dict(Profile, _profile_data(Path(path), ()), where=f"profile {path}")
+    return dataclasses.replace(profile, source_path=str(path))
+
+
+def _profile_data(path: Path, chain: tuple[Path, ...]) -> Any:
+    data = read_yaml(path, what="profile")
+    if not isinstance(data, dict) or "extends" not in data:
+        return data
+    data = dict(data)
+    base = path.parent / str(data.pop("extends"))
+    if base.resolve() in chain + (path.resolve(),):
+        raise StreetlibError(f"profile {path}: 'extends: {base}' leads back to itself")
+    return _merge(_profile_data(base, chain + (path.resolve(),)), data)
+
+
+def _merge(base: Any, override: dict[str, Any]) -> dict[str, Any]:
+    if not isinstance(base, dict):
+        return override
+    merged = dict(base)
+    for key, value in override.items():
+        merged[key] = _merge(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) else value
+    return merged
+
+
+def profile_to_dict(profile: Profile) -> dict[str, Any]:
+    """Plain JSON-able dict (tuples become lists) that :func:`profile_from_dict` reads back."""
+    data = dataclasses.asdict(profile)
+    data.pop("source_path", None)
+    return json.loads(json.dumps(data))
+
+
+def profile_from_dict(data: dict[str, Any], *, where: str) -> Profile:
+    return from_dict(Profile, data, where=where)
+
+
+def architecture(profile: Profile) -> dict[str, Any]:
+    """The part of a profile that decides tensor shapes (compared on resume and load)."""
+    data = profile_to_dict(profile)
+    return {key: data[key] for key in ("tile_size_px", "encoding", "autoencoder", "generator", "discriminator")}

@@ -1,0 +1,371 @@
+"""The conditional GAN: G and D trained with the paper's least-squares losses on F_s of the frozen encoder.
+
+Paper ("Implementation Details"): the encoder of A is frozen; each step is
+one D step on L_D, then one G step on L_G.
+
+Run directory ``runs/NAME/cgan/``: ``config.yaml``, ``losses.csv`` (step,
+seconds, lr, loss_d, loss_g, d_real, d_fake, l1), ``last.pt`` (self-contained:
+it holds the frozen encoder too, and with ``train_cgan.ema_decay > 0`` the
+moving average of G that synthesis uses), ``samples/step_NNNNNN.png``
+(conditions, real, G(F_s) without and with dropout), with ``validate_every``
+``validation.csv`` and ``best.pt`` (the best validation score), and for
+multi-process runs ``ddp_sync.json`` (per-rank parameter fingerprints at the end).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Mapping
+from contextlib import nullcontext
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import torch.distributed as dist
+from torch import nn
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
+
+from streetlib.dataset import load_manifest
+from streetlib.encoding import target_to_streets
+from streetlib.errors import StreetlibError
+from streetlib.metrics import PAPER_METRICS
+from streetlib.nn import define_autoencoder, define_discriminator, define_generator
+from streetlib.nn.generator import Generator
+from streetlib.profile import DiscriminatorOptions, Profile, profile_to_dict
+from streetlib.train.checkpoint import (
+    AUTOENCODER,
+    CGAN,
+    CHECKPOINT_FORMAT,
+    check_same_architecture,
+    freeze,
+    load_checkpoint,
+    load_encoder,
+    load_weights,
+    rng_state,
+    save_checkpoint,
+    set_rng_state,
+)
+from streetlib.train.data import heldout_batch, make_loader
+from streetlib.train.distributed import cpu_threads, init_process, sync_report, unwrap, wrap
+from streetlib.train.loop import (
+    LoopState,
+    LossLog,
+    TrainResult,
+    as_profile,
+    make_optimizer,
+    precision,
+    resolve_device,
+    resolve_run,
+    run_loop,
+    seed_everything,
+    write_config,
+)
+from streetlib.train.losses import lsgan_discriminator_loss, lsgan_generator_loss
+
+
+def train_cgan(
+    config: Profile | str | Path | Mapping[str, Any],
+    *,
+    data: str | Path | None = None,
+    run: str | Path | None = None,
+    device: str | None = None,
+    resume: bool = False,
+    steps: int | None = None,
+    autoencoder: str | Path | None = None,
+    progress: bool = True,
+    discriminator: Callable[[int, DiscriminatorOptions, int], nn.Module] = define_discriminator,
+    generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
+) -> TrainResult:
+    """Train G and D with the paper's least-squares losses on F_s of the frozen encoder.
+
+    Each step: one D step on L_D (real and fake tiles in one batch), then one
+    G step on L_G (+ ``l1_weight`` x L1(G(F), y); the weight is 0 by default,
+    which is the paper). With ``ema_decay`` > 0 a moving average of G's
+    weights is kept beside G (:func:`generator_average`) and saved as
+    ``generator_ema``, which synthesis loads by default.
+
+    Parameters
+    ----------
+    config, data, run, device, resume, steps, progress : as :func:`train_autoencoder`
+    autoencoder : checkpoint of A (default ``<run>/autoencoder/best.pt``); its
+        encoding and autoencoder options must match the profile's
+    discriminator : builds D from (feature channels, the profile's discriminator options, tile
+        size); default the PatchGAN of :mod:`streetlib.nn.discriminator`
+    generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); a variant
+        may add terms that read D's state after that forward (``benchmarks/cgan_variants.py``)
+
+    Returns
+    -------
+    TrainResult; ``last`` is the self-contained checkpoint :func:`streetlib.synthesize.synthesize` reads.
+    """
+    profile, data_dir, run_dir = resolve_run(as_profile(config), data, run, device, steps, CGAN)
+    process = init_process(profile.device)
+    try:
+        with cpu_threads(profile, process):
+            return _train_cgan(profile, profile.train_cgan, data_dir, run_dir, process, resume, progress, autoencoder,
+                               discriminator, generator_loss)
+    finally:
+        if process.started_group:
+            dist.destroy_process_group()
+
+
+def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, autoencoder, define_d,
+                generator_loss) -> TrainResult:
+    started = time.perf_counter()
+    out = run_dir / CGAN
+    device = resolve_device(profile.device, local_rank=process.local_rank)
+    autocast, fmt = precision(profile, device)
+    last = out / "last.pt"
+    seed_everything(profile.seed)
+    generator = define_generator(profile.autoencoder.feature_channels, profile.generator, profile.tile_size_px)
+    discriminator = define_d(profile.autoencoder.feature_channels, profile.discriminator, profile.tile_size_px)
+    payload = load_checkpoint(last, kind=CGAN) if resume else None
+    if payload is not None:
+        check_same_architecture(profile, payload, last)
+        encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
+        load_weights(encoder, payload["models"]["encoder"], path=last, name="encoder")
+        freeze(encoder)
+    else:
+        ae_path = Path(autoencoder or run_dir / AUTOENCODER / "best.pt")
+        if not ae_path.is_file():
+            raise StreetlibError(f"no autoencoder checkpoint at {ae_path}; run `streetlib train autoencoder` first")
+        encoder, ae_profile = load_encoder(ae_path)
+        for key in ("encoding", "autoencoder", "tile_size_px"):
+            if getattr(ae_profile, key) != getattr(profile, key):
+                raise StreetlibError(
+                    f"autoencoder {ae_path} was trained with a different {key} than profile {profile.name}; "
+                    "train the autoencoder with this profile first"
+                )
+    encoder.to(device=device, memory_format=fmt)
+    generator.to(device=device, memory_format=fmt)
+    discriminator.to(device=device, memory_format=fmt)
+    opt_g, sched_g = make_optimizer(generator, phase)
+    opt_d, sched_d = make_optimizer(discriminator, phase)
+    average = generator_average(generator, phase.ema_decay)
+    state, best_score = LoopState(0, started=started), math.inf
+    if payload is not None:
+        load_weights(generator, payload["models"]["generator"], path=last, name="generator")
+        if average is not None and "generator_ema" in payload["models"]:
+            load_weights(average.module, payload["models"]["generator_ema"], path=last, name="generator_ema")
+            average.n_averaged.fill_(int(payload["extra"]["ema_updates"]))
+        load_weights(discriminator, payload["models"]["discriminator"], path=last, name="discriminator")
+        opt_g.load_state_dict(payload["optimizers"]["generator"])
+        opt_d.load_state_dict(payload["optimizers"]["discriminator"])
+        sched_g.load_state_dict(payload["schedulers"]["generator"])
+        sched_d.load_state_dict(payload["schedulers"]["discriminator"])
+        state.step, state.seconds0 = int(payload["step"]), float(payload["extra"]["seconds"])
+        best_score = float(payload["extra"].get("best_score", math.inf))
+        set_rng_state(payload["rng"])
+    if process.rank > 0:
+        seed_everything(profile.seed + 7919 * process.rank + state.step)
+    shown = heldout_batch(profile, data_dir, profile.loader.select_split, profile.loader.sample_tiles) if process.main else None
+    g, d = wrap(generator, process, device), wrap(discriminator, process, device)
+    log = None
+    if process.main:
+        write_config(out, profile)
+        columns = ["step", "seconds", "lr", "loss_d", "loss_g", "d_real", "d_fake", "l1"]
+        log = LossLog(out / "losses.csv", columns, resume_step=state.step if resume else None)
+    validation = Validation(profile, data_dir, out, resume_step=state.step if resume else None) \
+        if process.main and phase.validate_every else None
+    sampled = generator if average is None else average.module  # what synthesis will load
+
+    def payload_now() -> dict[str, Any]:
+        models = {"encoder": encoder.state_dict(), "generator": generator.state_dict(),
+                  "discriminator": discriminator.state_dict()}
+        extra = {"seconds": state.seconds(), "best_score": best_score}
+        if average is not None:
+            models["generator_ema"] = average.module.state_dict()
+            extra["ema_updates"] = int(average.n_averaged)
+        return {
+            "format": CHECKPOINT_FORMAT, "kind": CGAN, "step": state.step, "config": profile_to_dict(profile),
+            "models": models,
+            "optimizers": {"generator": opt_g.state_dict(), "discriminator": opt_d.state_dict()},
+            "schedulers": {"generator": sched_g.state_dict(), "discriminator": sched_d.state_dict()},
+            "rng": rng_state(), "world_size": process.world, "extra": extra,
+        }
+
+    def step_fn(batch) -> tuple[dict[str, float], float]:
+        cond = batch["condition"].to(device, non_blocking=True).contiguous(memory_format=fmt)
+        real = batch["target"].to(device, non_blocking=True).contiguous(memory_format=fmt)
+        result = cgan_step(encoder, g, d, opt_g, opt_d, cond, real, autocast=autocast, l1_weight=phase.l1_weight,
+                           input_noise=profile.discriminator.input_noise, generator_loss=generator_loss)
+        lr = opt_g.param_groups[0]["lr"]
+        sched_g.step()
+        sched_d.step()
+        if average is not None:
+            average.update_parameters(generator)
+        return {k: float(v) for k, v in result.items()}, lr
+
+    def sample_grid() -> None:
+        import matplotlib.pyplot as plt
+
+        from streetlib.plot import plot_cgan_samples, save_figure
+
+        rate = profile.generator.train_dropout
+        plain, dropped = sample_rasters(encoder, sampled, shown["condition"], rate, seed=profile.seed, device=device, fmt=fmt)
+        fig = plot_cgan_samples(target_to_streets(shown["target"]), plain, dropped, shown["landuse"].numpy(), shown["ids"],
+                                rate=rate, step=state.step)
+        save_figure(fig, out / "samples" / f"step_{state.step:06d}.png", dpi=80)
+        plt.close(fig)
+
+    def validate() -> None:
+        nonlocal best_score
+        scores = validation.run(encoder, sampled, device, state.step, state.seconds())
+        if scores["score"] < best_score:
+            best_score = scores["score"]
+            now = payload_now()
+            save_checkpoint(out / "best.pt", {**now, "optimizers": {}, "schedulers": {},
+                                              "extra": {**now["extra"], "validation": scores}})
+
+    generator.train()
+    discriminator.train()
+    try:
+        run_loop(
+            desc="cgan", batches=make_loader(profile, phase, data_dir, process, state.step, phase.steps),
+            state=state, phase=phase, step_fn=step_fn, payload=payload_now, last=last, log=log, process=process,
+            device=device, hooks=[(phase.sample_every, sample_grid), (phase.validate_every if validation else 0, validate)],
+            postfix=lambda values: {"d": f"{values['loss_d']:.3f}", "g": f"{values['loss_g']:.3f}"}, progress=progress,
+        )
+        if process.main and not last.exists():
+            save_checkpoint(last, payload_now())
+    finally:
+        if log is not None:
+            log.close()
+        if validation is not None:
+            validation.close()
+    sync_report({"generator": generator, "discriminator": discriminator}, process, out)
+    return TrainResult(CGAN, out, last, None, out / "losses.csv", state.step, time.perf_counter() - started)
+
+
+class Validation:
+    """``validate_every``: G's layouts on held-out tiles scored (:func:`streetlib.quality.validation_score`),
+    one row of ``validation.csv`` per evaluation."""
+
+    COLUMNS = ["step", "seconds", "score", "ks", "largest_piece_median", "dead_end_ratio", "water_share_of_streets",
+               "street_share_parkland", "street_share_residential",
+               *(f"{kind}_{m}" for kind in ("w1", "synthesized_mean") for m in PAPER_METRICS)]
+
+    def __init__(self, profile: Profile, data: Path, out: Path, *, resume_step: int | None):
+        from streetlib.dataset import read_tile, tile_ids
+        from streetlib.quality import raster_scores
+
+        manifest = load_manifest(data)
+        ids = tile_ids(manifest, profile.loader.select_split)
+        if not ids:
+            raise StreetlibError(f"validate_every: dataset {data} has no tiles in split {profile.loader.select_split!r}")
+        picks = np.unique(np.linspace(0, len(ids) - 1, min(profile.loader.validation_tiles, len(ids))).round().astype(int))
+        self.tiles = [read_tile(data, ids[int(i)], manifest) for i in picks]
+        self.real_rows = [raster_scores(t.streets, t, seed=profile.seed + i) for i, t in enumerate(self.tiles)]
+        self.profile = profile
+        self.log = LossLog(out / "validation.csv", self.COLUMNS, resume_step=resume_step)
+
+    def run(self, encoder: nn.Module, generator: Generator, device: torch.device, step: int, seconds: float) -> dict[str, Any]:
+        from streetlib.quality import validation_score
+        from streetlib.synthesize import Synthesizer
+
+        synth = Synthesizer(encoder, generator, self.profile, device, Path("training"))
+        scores = validation_score(synth, self.tiles, seed=self.profile.seed, real_rows=self.real_rows)
+        self.log.write({"step": step, "seconds": seconds, **{k: scores.get(k) for k in self.COLUMNS[2:]}})
+        # plain floats: the best checkpoint holds them and loads with weights_only=True
+        return {k: float(v) for k, v in scores.items() if not k.endswith("_rows")}
+
+    def close(self) -> None:
+        self.log.close()
+
+
+def generator_average(generator: Generator, decay: float) -> AveragedModel | None:
+    """An exponential moving average of G's weights (``None`` for ``decay`` 0: off, the paper).
+
+    GAN weights oscillate around what the two players agree on; the average
+    over the last ~1 / (1 - decay) steps is a steadier generator than the
+    last step's (Karras et al. 2018, Yazici et al. 2019). The first update
+    copies G; buffers (BatchNorm statistics) follow G instead of being averaged.
+    ``average.module`` is the averaged generator.
+    """
+    if decay <= 0:
+        return None
+    average = AveragedModel(generator, multi_avg_fn=get_ema_multi_avg_fn(decay), use_buffers=False)
+    return freeze(average)
+
+
+def cgan_step(
+    encoder: nn.Module,
+    g: nn.Module,
+    d: nn.Module,
+    opt_g: torch.optim.Optimizer,
+    opt_d: torch.optim.Optimizer,
+    cond: torch.Tensor,
+    real: torch.Tensor,
+    *,
+    autocast=nullcontext,
+    l1_weight: float = 0.0,
+    input_noise: float = 0.0,
+    generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
+) -> dict[str, torch.Tensor]:
+    """One training step of the cGAN: one D step, then one G step (the paper's alternation).
+
+    Parameters
+    ----------
+    encoder : the frozen encoder of A (eval mode, no gradients)
+    g, d : generator and discriminator (plain or DistributedDataParallel-wrapped), train mode
+    cond : (B, C_in, S, S) encoded conditions; real : (B, 1, S, S) street targets in [-1, 1]
+    autocast : context factory (bf16 autocast on CUDA, else a no-op)
+    l1_weight : weight of the optional L1(G(F), y) term in L_G (0 = the paper)
+    input_noise : std of Gaussian noise added to every image D sees, real and fake
+        (instance noise; 0 = the paper). Real streets are exactly -1/+1, which tanh only
+        reaches in saturation: without noise D can tell fakes by their exactness and push
+        G into saturated tanh units whose gradients vanish.
+    generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2))
+
+    Returns
+    -------
+    detached scalar tensors ``loss_d``, ``loss_g``, ``d_real``, ``d_fake`` (mean patch
+    scores in the D step) and ``l1`` (mean |G(F) - y|, logged even when not trained on).
+    """
+    with torch.no_grad(), autocast():
+        features = encoder(cond)
+    with autocast():
+        fake = g(features)
+    # D step on one batch [real; fake]. The G step scores the fakes inside the same kind of
+    # batch, so D's BatchNorm normalises them alike in both steps (scoring fakes alone would
+    # give G a different D from the one just trained).
+    pair = torch.cat([features, features])
+
+    def noisy(y: torch.Tensor) -> torch.Tensor:
+        return y + input_noise * torch.randn_like(y) if input_noise > 0 else y
+
+    with autocast():
+        scores = d(noisy(torch.cat([real, fake.detach()])), pair)
+    d_real, d_fake = scores.float().chunk(2)
+    loss_d = lsgan_discriminator_loss(d_real, d_fake)
+    opt_d.zero_grad(set_to_none=True)
+    loss_d.backward()
+    opt_d.step()
+    # G step through the unwrapped D: D's gradients here are not all-reduced (opt_d zeroes them)
+    with autocast():
+        d_fake_g = unwrap(d)(noisy(torch.cat([real, fake])), pair).float().chunk(2)[1]
+    loss_g = generator_loss(d_fake_g)
+    with torch.set_grad_enabled(l1_weight > 0):
+        l1 = torch.mean(torch.abs(fake.float() - real))
+    if l1_weight > 0:
+        loss_g = loss_g + l1_weight * l1
+    opt_g.zero_grad(set_to_none=True)
+    loss_g.backward()
+    opt_g.step()
+    return {"loss_d": loss_d.detach(), "loss_g": loss_g.detach(), "d_real": d_real.detach().mean(),
+            "d_fake": d_fake.detach().mean(), "l1": l1.detach()}
+
+
+@torch.no_grad()
+def sample_rasters(encoder: nn.Module, generator: Generator, conditions: torch.Tensor, rate: float, *, seed: int,
+                   device: torch.device, fmt=torch.contiguous_format) -> tuple[np.ndarray, np.ndarray]:
+    """G's rasters for encoded conditions (B, C, S, S) without dropout and with dropout ``rate`` in all its
+    dropout blocks (masks seeded by ``seed``): two uint8 arrays (B, S, S), for the training sample grids."""
+    features = encoder(conditions.to(device).contiguous(memory_format=fmt))
+    with generator.sampling(0.0, "none"):
+        plain = target_to_streets(generator(features).float())
+    with generator.sampling(rate, "all", torch.Generator(device=device).manual_seed(seed)):
+        dropped = target_to_streets(generator(features).float())
+    return plain, dropped

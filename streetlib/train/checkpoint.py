@@ -1,0 +1,211 @@
+"""Checkpoints: one format for training, resuming and shipping; atomic writes; ``weights_only`` loads.
+
+A checkpoint is a dict saved with ``torch.save``::
+
+    format      "streetlib-checkpoint/1"
+    kind        "autoencoder" or "cgan"
+    step        steps completed
+    config      the resolved profile (streetlib.profile.profile_to_dict)
+    models      name -> state dict ("autoencoder"; or "encoder", "generator",
+                "discriminator" and, with a moving average, "generator_ema")
+    optimizers, schedulers   name -> state dict (training checkpoints only)
+    rng         torch / numpy / python RNG states (training checkpoints only)
+    world_size  processes that trained it
+    extra       seconds, best held-out scores, moving-average updates, ...
+
+Everything in it is a tensor, a number, a string or a container of them, so
+:func:`load_checkpoint` reads it with ``torch.load(weights_only=True)``.
+A shipped model (:func:`export_model`) is a checkpoint of kind ``cgan`` with
+only the encoder and G, in fp16.
+"""
+
+from __future__ import annotations
+
+import pickle
+import random
+import zipfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+from torch import nn
+
+from streetlib.atomic import atomic_path
+from streetlib.errors import StreetlibError
+from streetlib.nn import define_autoencoder
+from streetlib.nn.autoencoder import Encoder
+from streetlib.profile import Profile, architecture, profile_from_dict, profile_to_dict
+
+CHECKPOINT_FORMAT = "streetlib-checkpoint/1"
+AUTOENCODER, CGAN = "autoencoder", "cgan"
+
+
+def save_checkpoint(path: Path, payload: dict[str, Any]) -> None:
+    """``torch.save`` to a temporary name, then rename: a crash never leaves half a checkpoint."""
+    with atomic_path(path) as tmp:
+        torch.save(payload, tmp)
+
+
+def load_checkpoint(path: str | Path, *, kind: str | None = None, map_location: Any = "cpu") -> dict[str, Any]:
+    """Read a streetlib checkpoint with ``torch.load(weights_only=True)``.
+
+    Raises
+    ------
+    StreetlibError
+        One line, for a missing, truncated or foreign file, or one of another
+        ``kind`` (``"autoencoder"`` or ``"cgan"``).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise StreetlibError(f"checkpoint not found: {path}")
+    try:
+        payload = torch.load(path, map_location=map_location, weights_only=True)
+    except (RuntimeError, EOFError, OSError, ValueError, pickle.UnpicklingError, zipfile.BadZipFile) as error:
+        reason = str(error).strip().splitlines()[0][:160] if str(error).strip() else type(error).__name__
+        raise StreetlibError(
+            f"checkpoint {path} is unreadable (truncated or not a torch checkpoint: {reason}); "
+            "use an earlier checkpoint or train again"
+        ) from None
+    if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
+        raise StreetlibError(f"{path} is not a streetlib checkpoint (expected format {CHECKPOINT_FORMAT})")
+    if kind is not None and payload.get("kind") != kind:
+        raise StreetlibError(f"{path} is a {payload.get('kind')} checkpoint, expected a {kind} checkpoint")
+    return payload
+
+
+def checkpoint_profile(payload: Mapping[str, Any], path: str | Path) -> Profile:
+    """The resolved profile stored in a checkpoint."""
+    return profile_from_dict(payload["config"], where=f"checkpoint {path} config")
+
+
+def load_weights(module: nn.Module, state: Mapping[str, Any], *, path: str | Path, name: str) -> None:
+    """``load_state_dict`` (strict) with a one-line error when the architecture differs."""
+    try:
+        module.load_state_dict(state)
+    except RuntimeError as error:
+        lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+        detail = (lines[1] if len(lines) > 1 else lines[0])[:200]
+        raise StreetlibError(
+            f"checkpoint {path}: the {name} weights do not fit this architecture ({detail}); "
+            "use the profile the checkpoint was trained with"
+        ) from None
+
+
+def check_same_architecture(profile: Profile, payload: Mapping[str, Any], path: Path) -> None:
+    theirs = architecture(checkpoint_profile(payload, path))
+    ours = architecture(profile)
+    if theirs != ours:
+        key = _first_difference(ours, theirs)
+        raise StreetlibError(
+            f"checkpoint {path} was trained with a different architecture ({key}); "
+            "resume with the profile it was trained with, or start a new --run"
+        )
+
+
+def _first_difference(a: Any, b: Any, prefix: str = "") -> str:
+    if isinstance(a, dict) and isinstance(b, dict):
+        for key in sorted(set(a) | set(b)):
+            if a.get(key) != b.get(key):
+                return _first_difference(a.get(key), b.get(key), f"{prefix}.{key}" if prefix else key)
+    return f"{prefix}: checkpoint {b!r}, profile {a!r}"
+
+
+def rng_state() -> dict[str, Any]:
+    np_state = np.random.get_state()
+    state = {
+        "torch": torch.get_rng_state(),
+        "numpy_key": torch.from_numpy(np_state[1].astype(np.int64)),
+        "numpy_rest": [int(np_state[2]), int(np_state[3]), float(np_state[4])],
+        "python": random.getstate(),
+    }
+    if torch.cuda.is_available():
+        state["cuda"] = torch.cuda.get_rng_state_all()
+    return state
+
+
+def set_rng_state(state: Mapping[str, Any]) -> None:
+    torch.set_rng_state(state["torch"])
+    pos, has_gauss, cached = state["numpy_rest"]
+    np.random.set_state(("MT19937", state["numpy_key"].numpy().astype(np.uint32), int(pos), int(has_gauss), cached))
+    version, internal, gauss = state["python"]
+    random.setstate((version, tuple(internal), gauss))
+    if "cuda" in state and torch.cuda.is_available() and len(state["cuda"]) == torch.cuda.device_count():
+        torch.cuda.set_rng_state_all(state["cuda"])
+
+
+def load_encoder(checkpoint: str | Path, *, device: torch.device | str = "cpu") -> tuple[Encoder, Profile]:
+    """The frozen encoder of an autoencoder (``best.pt``/``last.pt``) or cGAN checkpoint, in eval mode."""
+    payload = load_checkpoint(checkpoint)
+    profile = checkpoint_profile(payload, checkpoint)
+    autoencoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px)
+    if payload["kind"] == AUTOENCODER:
+        load_weights(autoencoder, payload["models"]["autoencoder"], path=checkpoint, name="autoencoder")
+    else:
+        load_weights(autoencoder.encoder, payload["models"]["encoder"], path=checkpoint, name="encoder")
+    encoder = freeze(autoencoder.encoder)
+    return encoder.to(device), profile
+
+
+def freeze(module: nn.Module) -> nn.Module:
+    """No gradients and eval mode (BatchNorm statistics fixed): the paper freezes A for cGAN training."""
+    module.requires_grad_(False)
+    module.eval()
+    return module
+
+
+def export_model(
+    checkpoint: str | Path,
+    out: str | Path,
+    *,
+    recipe: str | Path | None = None,
+    notes: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write a cGAN checkpoint's encoder and G (its moving average when it has one) as a shipped model.
+
+    The file is a streetlib checkpoint of kind ``cgan`` that :func:`streetlib.synthesize.load_synthesizer`
+    loads like any other, with only what sampling needs, floating-point tensors in fp16 (about a
+    quarter of a training checkpoint). ``extra`` keeps the source's step, wall time and validation
+    scores, and the SHA-256 of the profile and of ``recipe`` (the data recipe it was trained on).
+
+    Parameters
+    ----------
+    checkpoint : ``runs/NAME/cgan/best.pt`` or ``last.pt``
+    out : e.g. ``streetlib/models/world.pt`` (written atomically)
+    recipe : the data recipe YAML the model was trained on, recorded by name and SHA-256
+    notes : more JSON-able facts to keep in ``extra`` (e.g. the machine it was trained on)
+    """
+    import hashlib
+    import platform
+
+    payload = load_checkpoint(checkpoint, kind=CGAN)
+    models = payload["models"]
+    generator = models.get("generator_ema", models["generator"])
+
+    def half(state: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        return {k: v.half() if v.is_floating_point() else v for k, v in state.items()}
+
+    profile = checkpoint_profile(payload, checkpoint)
+    extra: dict[str, Any] = {
+        "source": str(checkpoint),
+        "source_step": int(payload["step"]),
+        "seconds": float(payload["extra"].get("seconds", 0.0)),
+        "weights": "moving average of G" if "generator_ema" in models else "last G",
+        "validation": dict(payload["extra"].get("validation", {})),
+        "profile_sha256": hashlib.sha256(yaml.safe_dump(profile_to_dict(profile), sort_keys=True).encode()).hexdigest(),
+        "torch": str(torch.__version__),
+        "exported_on": platform.platform(),
+        **dict(notes or {}),
+    }
+    if recipe is not None:
+        extra["recipe"] = str(recipe)
+        extra["recipe_sha256"] = hashlib.sha256(Path(recipe).read_bytes()).hexdigest()
+    shipped = {
+        "format": CHECKPOINT_FORMAT, "kind": CGAN, "step": int(payload["step"]), "config": payload["config"],
+        "models": {"encoder": half(models["encoder"]), "generator": half(generator)}, "extra": extra,
+    }
+    out = Path(out)
+    save_checkpoint(out, shipped)
+    return out
