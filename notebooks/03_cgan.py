@@ -47,6 +47,7 @@ resume = False  # continue from RUN/cgan/last.pt
 n_samples = 4  # synthesized layouts per held-out tile in the final figure
 n_tiles = 3  # held-out tiles in the final figure
 dropout = None  # inference dropout rate (None: the rate G was trained with; the paper samples at 0.95)
+model = "world"  # the shipped model shown next to this run's (None: skip)
 figures_dir = "figures"  # PNG + PDF of every figure go here
 
 # %%
@@ -121,3 +122,27 @@ for i, tile_id in enumerate(held_out):
     samples = synth.sample(tile, n=n_samples, dropout=dropout, seed=config.seed + i)
     rows.append({"label": tile_id, "landuse": tile.landuse, "real": tile.streets, "samples": samples})
 show(plot_sample_rows(rows, max_samples=n_samples), "03_cgan_samples", figures_dir=figures_dir)
+
+# %% [markdown]
+# ## The shipped model on cities it never saw
+#
+# streetlib ships a model trained for hours on OpenStreetMap extracts worldwide
+# (`load_synthesizer()`; its card is `streetlib/models/MODEL_CARD.md`) with 16 tiles of its
+# three test areas (Las Palmas, Andorra, Porto Alegre), which no training or model choice ever
+# used. The 16 tiles: real, then two of the shipped model's layouts each; then four of them
+# next to this run's model, same conditions, same seeds.
+
+# %%
+from streetlib.models import test_tiles
+
+if model:
+    shipped = load_synthesizer(model)
+    tested = test_tiles(model)
+    rows = [{"label": t.id, "landuse": t.landuse, "real": t.streets, "samples": shipped.sample(t, n=2, seed=config.seed + i)}
+            for i, t in enumerate(tested)]
+    show(plot_sample_rows(rows, max_samples=2, per_line=2), f"03_cgan_{model}_test_tiles", figures_dir=figures_dir)
+    both = [{"label": t.id, "landuse": t.landuse, "real": t.streets,
+             "samples": [shipped.sample(t, n=1, seed=config.seed)[0], synth.sample(t, n=1, seed=config.seed)[0]]}
+            for t in spread(tested, 4)]
+    show(plot_sample_rows(both, titles=[f"shipped model ({model})", f"this run ({config.name})"]),
+         f"03_cgan_{model}_vs_{config.name}", figures_dir=figures_dir)

@@ -45,6 +45,7 @@ n_tiles = 32  # held-out condition tiles (None: all)
 n_samples = 8  # synthesized layouts per condition tile
 dropout = None  # inference dropout rate (None: the rate G was trained with; the paper samples at 0.95)
 seed = 0  # seeds the samples and the metric's random vertex pairs
+model = "world"  # the shipped model, scored on its test tiles next to this run's (None: skip)
 figures_dir = "figures"  # PNG + PDF of every figure go here
 
 # %%
@@ -189,3 +190,29 @@ for ax, metric in zip(axes, ["connectivity_index", "transportation_convenience"]
 axes[0].legend(frameon=False, fontsize="small")
 fig.tight_layout()
 show(fig, "05_statistics_pieces", figures_dir=figures_dir)
+
+# %% [markdown]
+# ## The shipped model on cities it never saw
+#
+# The same statistics for the shipped model on the 16 tiles of its test areas that ship with
+# it (`streetlib.models.test_tiles`), `n_samples` layouts each, next to this run's model on the
+# same tiles (`streetlib.quality.validation_score`: W1/σ and KS per metric, lower is closer;
+# the share of each land-use class that is street, against the real share).
+
+# %%
+from streetlib.models import test_tiles
+from streetlib.quality import validation_score
+
+if model:
+    tested = test_tiles(model)
+    judged = {name: validation_score(s, tested, samples=n_samples, seed=seed)
+              for name, s in ((f"shipped ({model})", load_synthesizer(model)), ("this run", synth))}
+    first = next(iter(judged.values()))
+    show(plot_metric_distributions(pd.DataFrame(first["real_rows"]), pd.DataFrame(first["synthesized_rows"]), bins=12),
+         f"05_statistics_{model}_distributions", figures_dir=figures_dir)
+    keys = [*(f"w1_{m}" for m in PAPER_METRICS), *(f"ks_{m}" for m in PAPER_METRICS), "largest_piece_median",
+            "dead_end_ratio", "water_share_of_streets", "street_share_residential", "street_share_parkland"]
+    columns = {name: [r[k] for k in keys] for name, r in judged.items()}
+    real_piece = float(pd.DataFrame(first["real_rows"])["largest_component_length_share"].median())
+    columns["real"] = [None] * 10 + [real_piece, 1.0] + [first[f"real_{k}"] for k in keys[-3:]]
+    show_table(pd.DataFrame(columns, index=keys), caption=f"{len(tested)} test tiles of the shipped model, {n_samples} layouts each")

@@ -37,6 +37,10 @@ device = "auto"  # auto, cpu or cuda
 n_samples = 8  # samples per case for the variability numbers, at least 3
 dropout = None  # inference dropout rate (None: the rate G was trained with; the paper samples at 0.95)
 seed = 0  # seeds the samples
+model = "world"  # the shipped model: its four cases on its test tiles, and the 3D showcase (None: skip)
+recipe = "data_recipes/sample.yaml"  # sources of the 3D showcase's region
+scene_area = "kouvola"  # which of the recipe's areas
+scene_bbox = "26.930,60.522,26.950,60.532"  # west,south,east,north of that region (Kouvola centre, 1.1 km x 1.1 km)
 figures_dir = "figures"  # PNG + PDF of every figure go here
 
 # %%
@@ -166,3 +170,57 @@ else:
     axes[1].set_axis_off()
 fig.tight_layout()
 show(fig, "06_visual_export", figures_dir=figures_dir)
+
+# %% [markdown]
+# ## The shipped model: four cases on cities it never saw
+#
+# The same four cases, chosen the same way among the test-area tiles that ship with the shipped
+# model (`streetlib.models.test_tiles`), and three of its layouts each.
+
+# %%
+from streetlib.models import test_tiles
+
+if model:
+    shipped = load_synthesizer(model)
+    tested = {t.id: t for t in test_tiles(model)}
+    picked, shipped_rows = [], []
+    for name, code in (("residential", legend.RESIDENTIAL), ("commercial", legend.COMMERCIAL),
+                       ("parkland", legend.PARKLAND), ("water", legend.WATER)):
+        share = {i: float(np.mean(t.landuse == code)) for i, t in tested.items() if i not in picked}
+        best = max(share, key=share.get)
+        picked.append(best)
+        t = tested[best]
+        shipped_rows.append({"label": f"most {name} ({share[best]:.0%})\n{best}", "landuse": t.landuse, "real": t.streets,
+                             "samples": shipped.sample(t, n=3, seed=seed + len(picked))})
+    show(plot_sample_rows(shipped_rows, max_samples=3), f"06_visual_{model}_cases", figures_dir=figures_dir)
+
+# %% [markdown]
+# ## A 3D city: a designed region next to its real streets
+#
+# The paper's showcase builds virtual environments from its layouts in a commercial program;
+# here `streetlib.scene` builds them with open tools: streets as ribbons by (guessed) road class
+# draped on the terrain, blocks split into lots with buildings whose height follows land use and
+# population density, water and parks. Left the region's real streets, right the shipped model's
+# design of the same region (`streetlib design`'s steps: tile-by-tile synthesis, extraction,
+# repair). Both scenes are also written as glTF (`.glb`) with a viewer page in `RUN/export/`.
+
+# %%
+from streetlib.design import guess_road_classes, layout_graph, region_conditions, synthesize_region
+from streetlib.plot import plot_scenes
+from streetlib.recipe import load_recipe
+from streetlib.scene import build_scene, write_scene, write_viewer
+
+if model:
+    region = region_conditions(load_recipe(recipe), tuple(float(v) for v in scene_bbox.split(",")), area=scene_area)
+    real_graph = extract_graph(region.streets, transform=region.transform, crs=region.crs)
+    for edge, name in guess_road_classes(real_graph).items():
+        real_graph.edges[edge]["road_class"] = name
+    designed, _ = layout_graph(synthesize_region(shipped, region, n=1, seed=seed, progress=False)[0], region)
+    scenes = {"real": build_scene(real_graph, region, seed=seed), "designed": build_scene(designed, region, seed=seed)}
+    for name, scene in scenes.items():
+        glb = write_scene(scene, Path(run_dir) / "export" / f"scene_{name}.glb")
+        write_viewer(glb, glb.with_suffix(".html"))
+        print(f"{glb} ({glb.stat().st_size / 2**20:.1f} MB): {scene.metadata['buildings']} buildings, "
+              f"{scene.metadata['blocks']} blocks")
+    show(plot_scenes(list(scenes.values()), ["real streets", f"designed by the shipped model ({model})"]),
+         "06_visual_scene", figures_dir=figures_dir)

@@ -13,6 +13,7 @@ import matplotlib
 matplotlib.use(os.environ.get("MPLBACKEND", "Agg"))
 
 import matplotlib.pyplot as plt  # noqa: E402
+import networkx as nx  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
@@ -396,45 +397,51 @@ def plot_samples(samples: np.ndarray, landuse: np.ndarray | None = None, *, titl
 # --------------------------------------------------------------------------- 3D scenes
 
 
-def draw_scene(ax, scene, *, elevation_deg: float = 35.0, azimuth_deg: float = -60.0, title: str = "") -> None:
+def draw_scene(ax, scene, *, elevation_deg: float = 38.0, azimuth_deg: float = -62.0, title: str = "") -> None:
     """Draw a :func:`streetlib.scene.build_scene` scene on a 3D axis (``projection="3d"``), vertex colours kept.
 
-    A quick offline rendering for figures (matplotlib sorts whole triangles, so close
-    buildings may overlap wrongly); the viewer page of :func:`streetlib.scene.write_viewer`
-    renders it properly.
+    A quick offline rendering for figures: layers are drawn in order (ground, water and
+    parks, streets, buildings) and matplotlib sorts the buildings' faces by depth, which is
+    right from above and can be off between close buildings; the viewer page of
+    :func:`streetlib.scene.write_viewer` renders a scene properly.
     """
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+    ax.computed_zorder = False
     lo, hi = None, None
-    for name in ("ground", "water", "parks", *sorted(n for n in scene.geometry if n.startswith("streets_")), "buildings"):
+    layers = ("ground", "water", "parks", *sorted(n for n in scene.geometry if n.startswith("streets_")), "buildings")
+    for order, name in enumerate(layers):
         mesh = scene.geometry.get(name)
         if mesh is None or not len(mesh.faces):
             continue
         # glTF axes (x east, y up, z south) -> plot axes (east, north, up)
         v = mesh.vertices[:, [0, 2, 1]] * [1.0, -1.0, 1.0]
-        triangles = v[mesh.faces]
         colours = mesh.visual.vertex_colors[mesh.faces[:, 0]] / 255.0
-        ax.add_collection3d(Poly3DCollection(triangles, facecolors=colours, edgecolors="none", linewidths=0))
+        if name == "buildings":  # walls a shade darker than roofs: the boxes read as boxes
+            colours = colours.copy()
+            colours[np.arange(len(colours)) % 12 >= 2, :3] *= 0.78
+        ax.add_collection3d(Poly3DCollection(v[mesh.faces], facecolors=colours, edgecolors="none", linewidths=0,
+                                             zorder=order))
         lo = v.min(0) if lo is None else np.minimum(lo, v.min(0))
         hi = v.max(0) if hi is None else np.maximum(hi, v.max(0))
     if lo is not None:
         span = float(max(hi[0] - lo[0], hi[1] - lo[1]))
         ax.set_xlim(lo[0], lo[0] + span)
         ax.set_ylim(lo[1], lo[1] + span)
-        ax.set_zlim(lo[2], lo[2] + span / 3)
-        ax.set_box_aspect((1, 1, 1 / 3))
+        ax.set_zlim(lo[2], lo[2] + span / 4)
+        ax.set_box_aspect((1, 1, 1 / 4), zoom=1.25)
     ax.view_init(elev=elevation_deg, azim=azimuth_deg)
     ax.set_axis_off()
     if title:
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title, fontsize=10)
 
 
 def plot_scenes(scenes: Sequence[Any], titles: Sequence[str]) -> Figure:
     """Scenes side by side, rendered with :func:`draw_scene`."""
-    fig = plt.figure(figsize=(5.2 * len(scenes), 4.6))
+    fig = plt.figure(figsize=(6.5 * len(scenes), 6.0))
     for i, (scene, title) in enumerate(zip(scenes, titles)):
         draw_scene(fig.add_subplot(1, len(scenes), i + 1, projection="3d"), scene, title=title)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.95, wspace=0)
     return fig
 
 
@@ -447,8 +454,6 @@ def plot_losses(table, columns: Sequence[str], *, title: str = "", logy: bool = 
     Rows where a column is NaN (e.g. ``heldout_l2`` off evaluation steps) are
     skipped for that column; ``smooth`` > 1 adds a running mean over that many rows.
     """
-    import matplotlib.pyplot as plt
-    import numpy as np
 
     fig, ax = plt.subplots(figsize=(6, 3.2))
     for name in columns:
@@ -476,7 +481,6 @@ def plot_losses(table, columns: Sequence[str], *, title: str = "", logy: bool = 
 
 def plot_image_files(paths: Sequence[str | Path], titles: Sequence[str] | None = None, *, ncols: int = 1, width: float = 10.0):
     """Saved PNGs (e.g. the sample grids training writes) stacked into one figure."""
-    import matplotlib.pyplot as plt
 
     paths = [Path(p) for p in paths]
     if not paths:
@@ -498,41 +502,45 @@ def plot_image_files(paths: Sequence[str | Path], titles: Sequence[str] | None =
     return fig
 
 
-def plot_sample_rows(rows: Sequence[Mapping[str, Any]], *, max_samples: int = 5, titles: Sequence[str] | None = None):
+def plot_sample_rows(rows: Sequence[Mapping[str, Any]], *, max_samples: int = 5, titles: Sequence[str] | None = None,
+                     per_line: int = 1) -> Figure:
     """A row per condition set: the real layout, then synthesized ones, all over land-use colours.
 
     Each row is a mapping with ``label`` (str), ``landuse`` (H, W codes),
     ``real`` ((H, W) uint8 or None) and ``samples`` ((n, H, W) uint8). Streets
     are black over the paper's land-use colours; ``titles`` names the sample
-    columns (default "synthesized 1", ...).
+    columns (default "synthesized 1", ...). ``per_line`` condition sets share a
+    line of the figure (for many tiles).
     """
-    import matplotlib.pyplot as plt
-
-    from streetlib.plot import land_use_legend_handles, streets_over_land_use
-
     n = max(min(len(r["samples"]), max_samples) for r in rows)
     has_real = any(r.get("real") is not None for r in rows)
-    cols = n + int(has_real)
-    fig, axes = plt.subplots(len(rows), cols, figsize=(2.3 * cols, 2.4 * len(rows) + 0.5), squeeze=False)
+    group = n + int(has_real)
+    lines = -(-len(rows) // per_line)
+    cols = group * per_line
+    fig, axes = plt.subplots(lines, cols, figsize=(2.3 * cols, 2.4 * lines + 0.5), squeeze=False)
     for ax in axes.ravel():
         ax.set_xticks([])
         ax.set_yticks([])
+    for ax in axes[:, group * ((len(rows) - 1) % per_line + 1):][-1:].ravel():
+        ax.set_axis_off()
     for i, row in enumerate(rows):
+        line, first = divmod(i, per_line)
+        first *= group
         panels = ([("real", row["real"])] if has_real else []) + [
             ((titles[j] if titles else f"synthesized {j + 1}"), s) for j, s in enumerate(row["samples"][:n])
         ]
         for j, (title, image) in enumerate(panels):
-            ax = axes[i, j]
+            ax = axes[line, first + j]
             if image is None:
                 ax.set_axis_off()
                 continue
             ax.imshow(streets_over_land_use(image, row["landuse"]), interpolation="nearest")
-            if i == 0 or titles:
+            if line == 0 or titles:
                 ax.set_title(title, fontsize=8)
-        axes[i, 0].set_ylabel(row["label"], fontsize=7)
-    codes = __import__("numpy").concatenate([r["landuse"].ravel() for r in rows])
+        axes[line, first].set_ylabel(row["label"], fontsize=7)
+    codes = np.concatenate([r["landuse"].ravel() for r in rows])
     fig.legend(handles=land_use_legend_handles(codes), loc="lower center", ncol=6, fontsize=7, frameon=False)
-    fig.tight_layout(rect=(0, 0.06 if len(rows) < 3 else 0.03, 1, 1))
+    fig.tight_layout(rect=(0, 0.06 if lines < 3 else 0.03, 1, 1))
     return fig
 
 
@@ -544,12 +552,8 @@ def draw_graph(ax, G, *, landuse=None, transform=None, by_component: bool = Fals
     distinct colours); ``highlight`` names a boolean edge attribute (e.g.
     ``"repair"``) drawn in red on top.
     """
-    import matplotlib.pyplot as plt
-    import networkx as nx
-    import numpy as np
     from matplotlib.collections import LineCollection
 
-    from streetlib import legend
 
     if landuse is not None and transform is not None:
         rows, cols = landuse.shape

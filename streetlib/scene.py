@@ -212,41 +212,56 @@ def building_footprints(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Buildings on the lots of each block, by :data:`BUILDING_RULES`.
 
-    The land use and population density of a block are those at its representative point;
-    each lot gets a rectangle ``setback_m`` inside it (its oriented envelope, kept when it
-    fills at least 70 % of that envelope) and a height in whole storeys with a seeded
-    jitter of up to one storey.
+    A block is cut into lots of the size its prevailing land use (at its representative
+    point) asks for; each lot is then built up by the land use and population density at
+    its own centre: nothing on parkland, water and farmland, or on "other" land where nobody
+    lives; elsewhere a rectangle ``setback_m`` inside the lot (its oriented envelope, kept
+    when the lot fills at least 70 % of it) of whole storeys, with a seeded jitter of up to
+    one storey.
 
     Returns
     -------
     (corners float64 (N, 4, 2) in the CRS, heights_m float64 (N,), land-use codes uint8 (N,)).
     """
     rng = np.random.default_rng(seed)
+    landuse = np.asarray(conditions.landuse)
+    population = np.asarray(conditions.population)
+    rows, cols = landuse.shape
     inverse = ~conditions.transform
-    rows, cols = conditions.shape
+
+    def pixels(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        c, r = inverse * (x, y)
+        return np.clip(np.asarray(r).astype(int), 0, rows - 1), np.clip(np.asarray(c).astype(int), 0, cols - 1)
+
     corners, heights, codes = [], [], []
     for block in blocks:
         point = block.representative_point()
-        col, row = inverse * (point.x, point.y)
-        r, c = min(max(int(row), 0), rows - 1), min(max(int(col), 0), cols - 1)
-        code = int(conditions.landuse[r, c])
-        rule = BUILDING_RULES.get(code)
-        density = float(conditions.population[r, c])
-        if rule is None or (code == legend.OTHER and density <= 0):
-            continue
-        lots = _lots(block, rule.lot_m)
-        lots = lots[shapely.area(lots) >= 0.5 * rule.lot_m**2]
+        r, c = pixels(np.array([point.x]), np.array([point.y]))
+        prevailing = BUILDING_RULES.get(int(landuse[r[0], c[0]]))
+        lots = _lots(block, prevailing.lot_m if prevailing else BUILDING_RULES[legend.RESIDENTIAL].lot_m)
+        lot_m = prevailing.lot_m if prevailing else BUILDING_RULES[legend.RESIDENTIAL].lot_m
+        lots = lots[shapely.area(lots) >= 0.5 * lot_m**2]
         if not len(lots):
             continue
-        footprints = shapely.buffer(lots, -rule.setback_m, join_style="mitre")
-        footprints = footprints[~shapely.is_empty(footprints)]
-        envelopes = shapely.oriented_envelope(footprints)
-        keep = (shapely.get_type_id(envelopes) == 3) & (shapely.area(footprints) >= 0.7 * shapely.area(envelopes))
-        for envelope in envelopes[keep]:
-            corners.append(np.asarray(envelope.exterior.coords)[:4])
-        floors = rule.floors_min + density / rule.persons_per_floor + rng.uniform(-0.5, 0.5, int(keep.sum()))
-        heights.append(np.clip(np.round(floors), rule.floors_min, rule.floors_max) * FLOOR_HEIGHT_M)
-        codes.append(np.full(int(keep.sum()), code, np.uint8))
+        centres = shapely.centroid(lots)
+        r, c = pixels(shapely.get_x(centres), shapely.get_y(centres))
+        lot_codes, density = landuse[r, c], population[r, c].astype(np.float64)
+        for code in np.unique(lot_codes):
+            rule = BUILDING_RULES.get(int(code))
+            here = (lot_codes == code) & ((code != legend.OTHER) | (density > 0))
+            if rule is None or not here.any():
+                continue
+            footprints = shapely.buffer(lots[here], -rule.setback_m, join_style="mitre")
+            full = ~shapely.is_empty(footprints)
+            envelopes = shapely.oriented_envelope(footprints[full])
+            keep = (shapely.get_type_id(envelopes) == 3) & (shapely.area(footprints[full]) >= 0.7 * shapely.area(envelopes))
+            if not keep.any():
+                continue
+            corners.extend(np.asarray(e.exterior.coords)[:4] for e in envelopes[keep])
+            floors = rule.floors_min + density[here][full][keep] / rule.persons_per_floor
+            floors = floors + rng.uniform(-0.5, 0.5, int(keep.sum()))
+            heights.append(np.clip(np.round(floors), rule.floors_min, rule.floors_max) * FLOOR_HEIGHT_M)
+            codes.append(np.full(int(keep.sum()), code, np.uint8))
     if not corners:
         return np.zeros((0, 4, 2)), np.zeros(0), np.zeros(0, np.uint8)
     return np.stack(corners), np.concatenate(heights), np.concatenate(codes)
@@ -317,7 +332,8 @@ def _ground_mesh(conditions: Any, origin: np.ndarray, cell_m: float):
     # counter-clockwise seen from above (+y up in the glTF frame)
     faces = np.vstack([np.column_stack([a, d, b]), np.column_stack([b, d, e])])
     codes = np.asarray(conditions.landuse)[np.minimum(rr, rows - 1), np.minimum(cc, cols - 1)].ravel()
-    rgb = (legend.land_use_rgb(codes) * 255).astype(np.uint8)
+    # land-use colours toned towards an earthy grey: streets and buildings stand out on them
+    rgb = ((0.55 * legend.land_use_rgb(codes) + 0.45 * np.array([0.62, 0.60, 0.55])) * 255).astype(np.uint8)
     local = np.column_stack([xy[:, 0] - origin[0], z - origin[2], -(xy[:, 1] - origin[1])])
     return trimesh.Trimesh(local, faces, vertex_colors=np.column_stack([rgb, np.full(len(local), 255, np.uint8)]),
                            process=False)

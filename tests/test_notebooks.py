@@ -123,7 +123,7 @@ TINY_PARAMETERS: dict[str, dict] = {
     "03_cgan": {"steps": 2, "n_samples": 2, "n_tiles": 2, "device": "cpu"},
     "04_extraction": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
     "05_statistics": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
-    "06_visual": {"n_samples": 2, "device": "cpu"},
+    "06_visual": {"n_samples": 2, "device": "cpu", "scene_bbox": "26.936,60.524,26.946,60.529"},
 }
 
 _done: dict[str, Path] = {}
