@@ -24,45 +24,11 @@ import argparse
 import sys
 from collections import Counter
 
-import networkx as nx
 import numpy as np
-import shapely
-from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles
+from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles, held_once_share, merged_centroids
 from scipy.spatial import cKDTree
 
 from streetlib.fidelity import match_points, node_xy, point_scores
-
-
-def merged_centroids(xy: np.ndarray, merge_m: float) -> np.ndarray:
-    """One point per single-linkage cluster of ``xy`` (pairs closer than ``merge_m`` joined)."""
-    if len(xy) == 0:
-        return xy
-    links = nx.Graph()
-    links.add_nodes_from(range(len(xy)))
-    links.add_edges_from(cKDTree(xy).query_pairs(merge_m))
-    return np.array([xy[list(c)].mean(0) for c in nx.connected_components(links)])
-
-
-def held_once_share(G: nx.Graph, stroke_m: float) -> float:
-    """Share of true length that lies within ``stroke_m`` of a longer true street it shares no node with.
-
-    Streets are taken longest first; each gives up the part of it within a
-    stroke of a street already taken (not one it meets at a node): a raster
-    holds two such lines as one stroke, so at least this share of the true
-    length is gone from any extraction.
-    """
-    edges = sorted(((u, v, d["geometry"]) for u, v, d in G.edges(data=True)), key=lambda e: -e[2].length)
-    lines = np.array([g for *_, g in edges], dtype=object)
-    total = float(shapely.length(lines).sum())
-    tree = shapely.STRtree(lines)
-    held = 0.0
-    for i, (u, v, line) in enumerate(edges):
-        near = [j for j in tree.query(line, predicate="dwithin", distance=stroke_m)
-                if j < i and not {u, v} & {edges[j][0], edges[j][1]}]
-        if near:
-            held += float(shapely.intersection(line, shapely.union_all(shapely.buffer(lines[near], stroke_m))).length)
-    return held / total if total else float("nan")
-
 
 MISS_REASONS = (
     "within 20 m of the tile border",

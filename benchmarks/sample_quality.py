@@ -57,6 +57,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from streetlib.quality import condition_shares, land_use_street_pixels  # noqa: E402
+
 SETS = ("synthesized", "null: grid", "null: random train tile")
 ADHERENCE_PREFIX = "adherence_"
 #: --repair choices: the repair's target share of street length in the largest piece (None: no repair)
@@ -82,14 +84,15 @@ def metrics_of(raster: np.ndarray, tile, seed: int, area_km2: float, repair: str
     """The paper's metrics of a raster's extracted (and optionally repaired) graph, and its adherence to ``tile``'s conditions."""
     from streetlib.adherence import condition_adherence
     from streetlib.extract import extract_graph
-    from streetlib.metrics import block_count, layout_metrics
+    from streetlib.metrics import layout_extras, layout_metrics
     from streetlib.repair import repair_connectivity, water_geometry
 
     G = extract_graph(raster, transform=tile.transform, crs=tile.crs, threshold=threshold)
     if REPAIRS[repair] is not None and G.number_of_edges():
         G = repair_connectivity(G, water=water_geometry(tile.landuse, tile.transform), target_share=REPAIRS[repair])
     row = layout_metrics(G, seed=seed, area_km2=area_km2)
-    row["block_count"] = block_count(G)
+    row.update(layout_extras(G))
+    row["_street_pixels"] = land_use_street_pixels(raster, tile.landuse, threshold)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # correlations are undefined on flat or empty tiles: NaN
         adherence = condition_adherence(raster, landuse=tile.landuse, population=tile.population,
@@ -142,12 +145,60 @@ def paired_table(rows: dict[str, list[dict]], metrics) -> tuple[list[str], int]:
     return lines, beaten
 
 
+def disjoint_tiles(manifest: dict, ids: list[str]) -> list[str]:
+    """The tiles of ``ids`` on a grid one tile apart: with a stride under the tile size, neighbours overlap."""
+    size = manifest["tile_size_px"]
+    step = max(1, size // (manifest["recipe"].get("stride_px") or size))
+    keep = []
+    for tile_id in ids:
+        row, col = (int(v) for v in tile_id.rsplit("_", 2)[1:])
+        if row % step == 0 and col % step == 0:
+            keep.append(tile_id)
+    return keep
+
+
+def target_lines(rows: dict[str, list[dict]], tables, beats: dict[str, int], paired_beats: int) -> list[str]:
+    """The shipped model's targets (docs/model.md), each measured, met or not."""
+    from streetlib.metrics import PAPER_METRICS
+
+    synth, grid = tables["synthesized"], tables["null: grid"]
+    small = int((synth.loc[list(PAPER_METRICS), "wasserstein_normalised"] <= 0.5).sum())
+    over_grid = int(sum(synth.loc[m, "wasserstein_normalised"] < grid.loc[m, "wasserstein_normalised"]
+                        and synth.loc[m, "ks_statistic"] < grid.loc[m, "ks_statistic"] for m in PAPER_METRICS))
+    shares = {name: condition_shares(sum(r["_street_pixels"] for r in rows[name])) for name in ("real", "synthesized")}
+    piece = float(np.nanmedian([r["largest_component_length_share"] for r in rows["synthesized"]]))
+    dead = {name: float(np.nanmean([r["dead_end_share"] for r in rows[name]])) for name in ("real", "synthesized")}
+    water = {name: shares[name]["water_share_of_streets"] for name in shares}
+    park = {name: shares[name]["street_share_parkland"] / shares[name]["street_share_residential"] for name in shares}
+
+    def verdict(ok: bool) -> str:
+        return "**met**" if ok else "missed"
+
+    return [
+        "| target | measured | |",
+        "| --- | --- | --- |",
+        f"| per tile: closer than both nulls on >= 4 of 5 | {paired_beats}/5 | {verdict(paired_beats >= 4)} |",
+        f"| by distribution: W1/σ <= 0.5 on >= 4 of 5 | {small}/5 | {verdict(small >= 4)} |",
+        f"| by distribution: closer than the grid (W1/σ and KS) on >= 4 of 5 | {over_grid}/5 | {verdict(over_grid >= 4)} |",
+        f"| (closer than both nulls, W1/σ / KS) | {beats['wasserstein_normalised']}/5, {beats['ks_statistic']}/5 | |",
+        f"| largest piece >= 80 % of a tile's street length (median) | {piece:.0%} | {verdict(piece >= 0.8)} |",
+        f"| dead-end share within 1.5x of the real | {dead['synthesized']:.3f} vs {dead['real']:.3f} "
+        f"({dead['synthesized'] / dead['real']:.2f}x) | {verdict(dead['synthesized'] <= 1.5 * dead['real'] and dead['real'] <= 1.5 * dead['synthesized'])} |",
+        f"| share of streets on water <= 2x the real | {water['synthesized']:.4f} vs {water['real']:.4f} "
+        f"| {verdict(water['synthesized'] <= 2 * water['real'])} |",
+        f"| street density on parkland < half of residential | {park['synthesized']:.2f} (real {park['real']:.2f}) "
+        f"| {verdict(park['synthesized'] < 0.5)} |",
+    ]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--checkpoint", required=True, help="cGAN checkpoint (runs/NAME/cgan/last.pt)")
     parser.add_argument("--data", help="dataset (default: the checkpoint profile's data)")
     parser.add_argument("--split", default="test")
     parser.add_argument("--samples", type=int, default=2, help="synthesized layouts per held-out tile")
+    parser.add_argument("--disjoint", action="store_true",
+                        help="only held-out tiles that overlap no other (a dataset built with a stride under the tile size)")
     parser.add_argument("--dropout", type=float, default=None, help="default: the rate G was trained with")
     parser.add_argument("--where", default="all")
     parser.add_argument("--seed", type=int, default=0)
@@ -177,7 +228,10 @@ def main(argv=None) -> int:
     args.dropout = synth.dropout_rate(args.dropout)
     data = args.data or synth.profile.data
     manifest = load_manifest(data)
-    held_out = [read_tile(data, t, manifest) for t in tile_ids(manifest, args.split)]
+    held_ids = tile_ids(manifest, args.split)
+    if args.disjoint:
+        held_ids = disjoint_tiles(manifest, held_ids)
+    held_out = [read_tile(data, t, manifest) for t in held_ids]
     train_ids = tile_ids(manifest, "train")
     size = manifest["tile_size_px"]
     area_km2 = (size * manifest["resolution_m"] / 1000.0) ** 2
@@ -233,6 +287,8 @@ def main(argv=None) -> int:
     print("\nadherence to the held-out tile's own conditions (streetlib.adherence; the nulls' streets ignore them)\n")
     print("\n".join(adherence_table(rows)))
 
+    print("\n" + "\n".join(target_lines(rows, tables, beats, paired_beats)))
+
     tiles_for_diversity = held_out[:: max(1, len(held_out) // args.diversity_tiles)][: args.diversity_tiles]
     spread = {}
     for where in ("all", "structure", "texture"):
@@ -258,7 +314,8 @@ def main(argv=None) -> int:
             "threshold": args.threshold,
             "grid_spacing_px": spacing, "beats_both_nulls": beats, "beats_both_nulls_per_tile": paired_beats,
             "diversity": {w: {str(k): v for k, v in d.items()} for w, d in spread.items()},
-            "rows": rows,
+            "rows": {name: [{k: v for k, v in r.items() if not k.startswith("_")} for r in set_rows]
+                     for name, set_rows in rows.items()},
         }, indent=1, default=float) + "\n")
         from streetlib.plot import plot_metric_distributions, save_figure
 

@@ -11,6 +11,9 @@
   3) or dead ends (degree 1) matched one to one within ``radius_m``.
 * :func:`compare_graphs` -- all of the above plus the total length error, for
   one tile.
+* :func:`raster_fidelity` -- without a truth graph: how much of a street raster
+  the graph redrawn at the stroke width explains, how much of the graph lies
+  off the streets, spurs and small loops per km (for synthesized rasters).
 
 Graphs follow :mod:`streetlib.graph` (node ``x``, ``y``; edge ``length``,
 ``geometry``), both in the same metric CRS.
@@ -29,7 +32,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-__all__ = ["apls", "apls_half", "compare_graphs", "match_points", "node_scores", "node_xy", "point_scores"]
+__all__ = ["apls", "apls_half", "compare_graphs", "match_points", "node_scores", "node_xy", "point_scores", "raster_fidelity"]
 
 
 # --------------------------------------------------------------------------- APLS
@@ -366,3 +369,80 @@ def compare_graphs(
     out["length_precision"] = _share_near(lines_pred, lines_true, near)
     out["length_error"] = (length_pred - length_true) / length_true if length_true else (0.0 if length_pred == 0 else math.inf)
     return out
+
+
+# --------------------------------------------------------------------------- without a truth graph
+
+
+def raster_fidelity(
+    raster: np.ndarray,
+    G: nx.Graph,
+    *,
+    transform: Any,
+    stroke_px: int = 3,
+    tolerance_px: int = 1,
+    threshold: float = 127,
+    spur_m: float = 20.0,
+    loop_m2: float = 400.0,
+) -> dict[str, float]:
+    """How well a graph explains the street raster it was extracted from, with no truth graph.
+
+    What a synthesized raster gives: its strokes are ragged and uneven in width, with specks
+    and holes, and nothing says where its streets truly run. The graph is drawn again at the
+    stroke width (:func:`streetlib.rasterize.rasterize_streets`) and compared with the
+    binarized raster, ``tolerance_px`` either way.
+
+    Parameters
+    ----------
+    raster : street raster (H, W), street above ``threshold``
+    G : the graph extracted from it, in the CRS of ``transform``
+    transform : the raster's affine transform
+    stroke_px : stroke width the graph is drawn at
+    spur_m, loop_m2 : a dead-end edge shorter than ``spur_m`` counts as a spur; a face of the
+        graph smaller than ``loop_m2`` as a small loop
+
+    Returns
+    -------
+    dict: ``explained_share`` (share of street pixels within ``tolerance_px`` of the redrawn
+    graph; 1 = every street pixel is accounted for), ``off_street_share`` (share of the graph's
+    length more than ``tolerance_px`` from a street pixel; 0 = the graph stays on the streets),
+    ``spurs_per_km`` and ``small_loops_per_km`` (per km of graph), ``length_km``.
+    """
+    import cv2
+
+    from streetlib.rasterize import rasterize_streets
+
+    street = np.asarray(raster) > threshold
+    lines = _lines(G)
+    length_m = float(shapely.length(lines).sum()) if len(lines) else 0.0
+    kernel = np.ones((2 * tolerance_px + 1, 2 * tolerance_px + 1), np.uint8)
+    drawn = rasterize_streets(lines, transform, street.shape, width_px=stroke_px) > 0
+    near_drawn = cv2.dilate(drawn.astype(np.uint8), kernel) > 0
+    explained = float((street & near_drawn).sum() / street.sum()) if street.any() else math.nan
+    off = math.nan
+    if length_m > 0:
+        near_street = cv2.dilate(street.astype(np.uint8), kernel) > 0
+        pixel_m = abs(transform.a)
+        counts = np.maximum(np.ceil(shapely.length(lines) / (pixel_m / 2)).astype(int), 1)
+        which = np.repeat(np.arange(len(lines)), counts)
+        fraction = (np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts) + 0.5) / counts[which]
+        points = shapely.line_interpolate_point(lines[which], fraction, normalized=True)
+        cols, rows = ~transform * (shapely.get_x(points), shapely.get_y(points))
+        rows = np.clip(np.floor(rows).astype(int), 0, street.shape[0] - 1)
+        cols = np.clip(np.floor(cols).astype(int), 0, street.shape[1] - 1)
+        weights = (shapely.length(lines) / counts)[which]
+        off = float((weights * ~near_street[rows, cols]).sum() / weights.sum())
+    km = length_m / 1000.0
+    spurs = sum(1 for u, v, d in G.edges(data=True)
+                if (G.degree(u) == 1) != (G.degree(v) == 1) and float(d["length"]) < spur_m)
+    loops = 0
+    if len(lines):
+        faces = shapely.get_parts(shapely.polygonize(shapely.get_parts(shapely.union_all(lines))))
+        loops = int((shapely.area(faces) < loop_m2).sum()) if len(faces) else 0
+    return {
+        "explained_share": explained,
+        "off_street_share": off,
+        "spurs_per_km": spurs / km if km else math.nan,
+        "small_loops_per_km": loops / km if km else math.nan,
+        "length_km": km,
+    }

@@ -138,7 +138,8 @@ class Optim:
 
     ``schedule``: ``step`` multiplies the rate by ``lr_gamma`` every ``lr_step`` steps (the
     paper's); ``linear`` keeps it constant up to step ``decay_from``, then lowers it linearly to
-    zero at the phase's last step (pix2pix's schedule).
+    zero at the phase's last step (pix2pix's schedule); a run stopped before ``decay_from`` (``--steps``)
+    trains at the constant rate.
     """
 
     lr: float = 2e-4
@@ -218,11 +219,8 @@ class Profile:
                 raise StreetlibError(f"{where}: {phase}.steps must be >= 0 and batch_size >= 1")
             if p.optim.lr_step < 1 or not 0 < p.optim.lr_gamma <= 1:
                 raise StreetlibError(f"{where}: {phase}.optim.lr_step must be >= 1 and lr_gamma in (0, 1]")
-            if p.optim.schedule == "linear" and not 0 <= p.optim.decay_from < max(p.steps, 1):
-                raise StreetlibError(
-                    f"{where}: {phase}.optim.decay_from must be in [0, steps) for the linear schedule, "
-                    f"got {p.optim.decay_from} with steps {p.steps}"
-                )
+            if p.optim.decay_from < 0:
+                raise StreetlibError(f"{where}: {phase}.optim.decay_from must be >= 0, got {p.optim.decay_from}")
             if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every) < 0:
                 raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate_every >= 0")
             if p.l1_weight < 0:

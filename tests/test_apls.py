@@ -97,3 +97,29 @@ def test_point_matching_is_one_to_one_and_maximal():
     ia, ib = match_points(a, b, 10.0)
     assert sorted(zip(ia.tolist(), ib.tolist())) == [(0, 0), (1, 1)]
     assert point_scores(a, b[:1], 10.0)["matched"] == 1 and point_scores(a, b[:1], 10.0)["recall"] == 0.5
+
+
+def test_raster_fidelity_without_a_truth_graph():
+    import numpy as np
+    from rasterio.transform import from_origin
+
+    from streetlib.extract import extract_graph
+    from streetlib.fidelity import raster_fidelity
+
+    transform = from_origin(0.0, 640.0, 5.0, 5.0)
+    image = np.zeros((128, 128), np.uint8)
+    image[63:66, 10:118] = 255
+    image[10:118, 63:66] = 255
+    G = extract_graph(image, transform=transform)
+    clean = raster_fidelity(image, G, transform=transform)
+    assert clean["explained_share"] > 0.97 and clean["off_street_share"] < 0.01
+    assert clean["spurs_per_km"] == 0 and clean["small_loops_per_km"] == 0
+    # a blob the graph does not draw lowers the explained share; a graph edge across background is off street
+    blotted = image.copy()
+    blotted[20:40, 20:40] = 255
+    assert raster_fidelity(blotted, G, transform=transform)["explained_share"] < clean["explained_share"] - 0.2
+    H = G.copy()
+    H.add_node("a", x=100.0, y=600.0)
+    H.add_node("b", x=100.0, y=400.0)
+    H.add_edge("a", "b", length=200.0, geometry=shapely.LineString([(100.0, 600.0), (100.0, 400.0)]))
+    assert raster_fidelity(image, H, transform=transform)["off_street_share"] > 0.15

@@ -280,3 +280,25 @@ def test_export_keeps_what_sampling_needs_in_half_precision(trained, tmp_path, m
     torch.testing.assert_close(half.generate(cond, n=2, seed=1), full.generate(cond, n=2, seed=1), rtol=0, atol=2e-2)
     with pytest.raises(StreetlibError, match="no shipped model named 'nope'"):
         load_synthesizer("nope")
+
+
+@pytest.mark.parametrize("optimizer", [False, True])
+def test_a_committed_resume_state_continues_the_run(trained, tmp_path, optimizer):
+    from streetlib.train import export_resume_state
+
+    profile, _, gan = trained
+    state = export_resume_state(gan.last, tmp_path / "resume.pt", optimizer=optimizer)
+    assert state.stat().st_size < gan.last.stat().st_size
+    payload = torch.load(state, weights_only=True)
+    assert payload["step"] == 40 and set(payload["models"]) == {"encoder", "generator", "discriminator"}
+    assert all(v.dtype == torch.float16 for v in payload["models"]["generator"].values() if v.is_floating_point())
+    run = tmp_path / "next_session"
+    (run / "cgan").mkdir(parents=True)
+    state.rename(run / "cgan" / "last.pt")
+    more = profile.replace(run=str(run), train_cgan=dataclasses.replace(profile.train_cgan, steps=44))
+    if optimizer:
+        result = train_cgan(more, resume=True, progress=False)
+    else:
+        with pytest.warns(UserWarning, match="no optimizer state"):
+            result = train_cgan(more, resume=True, progress=False)
+    assert result.step == 44 and read_losses(result.losses)["step"].tolist() == [41, 42, 43, 44]

@@ -1,5 +1,7 @@
 """``streetlib export CHECKPOINT --out streetlib/models/NAME.pt [--recipe RECIPE]``: a trained cGAN as a shipped model.
 
+``--resume-state`` writes instead the small state a later session continues the run from.
+
 Keeps the encoder and G (its moving average when the checkpoint has one) in fp16,
 with the profile, the recipe's SHA-256, steps, wall time and validation scores
 (:func:`streetlib.train.export_model`). Load it with ``load_synthesizer(NAME)`` or
@@ -17,6 +19,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", required=True, help="model file, e.g. streetlib/models/world.pt")
     parser.add_argument("--recipe", help="the data recipe it was trained on (recorded with its SHA-256)")
     parser.add_argument("--machine", help="where it was trained, for the record (e.g. '2-core x86_64 VM, CPU')")
+    parser.add_argument("--resume-state", action="store_true",
+                        help="write instead what a later session needs to continue the run (every network in fp16, "
+                             "no optimizer state unless --optimizer): copy it to RUN/cgan/last.pt and train --resume")
+    parser.add_argument("--optimizer", action="store_true", help="with --resume-state: keep Adam's moments (fp16)")
     parser.add_argument("--test-tiles", metavar="DATA", help="also bundle 16 tiles of this dataset's test split "
                         "beside the model (NAME_test_tiles.npz), for the notebooks and the card")
     parser.set_defaults(func=run)
@@ -26,8 +32,12 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from streetlib.models import MAX_BYTES
-    from streetlib.train import export_model
+    from streetlib.train import export_model, export_resume_state
 
+    if args.resume_state:
+        out = export_resume_state(args.checkpoint, args.out, optimizer=args.optimizer)
+        print(f"resume state of {args.checkpoint} -> {out}: {out.stat().st_size / 2**20:.1f} MB")
+        return 0
     out = export_model(args.checkpoint, args.out, recipe=args.recipe,
                        notes={"machine": args.machine} if args.machine else None)
     size = Path(out).stat().st_size

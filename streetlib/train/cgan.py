@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Callable, Mapping
 from contextlib import nullcontext
 from pathlib import Path
@@ -151,8 +152,11 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
             load_weights(average.module, payload["models"]["generator_ema"], path=last, name="generator_ema")
             average.n_averaged.fill_(int(payload["extra"]["ema_updates"]))
         load_weights(discriminator, payload["models"]["discriminator"], path=last, name="discriminator")
-        opt_g.load_state_dict(payload["optimizers"]["generator"])
-        opt_d.load_state_dict(payload["optimizers"]["discriminator"])
+        if payload["optimizers"]:
+            opt_g.load_state_dict(payload["optimizers"]["generator"])
+            opt_d.load_state_dict(payload["optimizers"]["discriminator"])
+        else:  # a resume state without Adam's moments (export_resume_state): they are rebuilt as training goes
+            warnings.warn(f"{last} holds no optimizer state: Adam starts afresh from its weights", stacklevel=2)
         sched_g.load_state_dict(payload["schedulers"]["generator"])
         sched_d.load_state_dict(payload["schedulers"]["discriminator"])
         state.step, state.seconds0 = int(payload["step"]), float(payload["extra"]["seconds"])

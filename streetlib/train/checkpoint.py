@@ -156,6 +156,34 @@ def freeze(module: nn.Module) -> nn.Module:
     return module
 
 
+def _half(state: Mapping[str, Any]) -> dict[str, Any]:
+    """A state dict with its floating-point tensors in fp16 (integers, e.g. BatchNorm counters, kept)."""
+    return {k: v.half() if isinstance(v, torch.Tensor) and v.is_floating_point() else v for k, v in state.items()}
+
+
+def export_resume_state(checkpoint: str | Path, out: str | Path, *, optimizer: bool = False) -> Path:
+    """What a later session needs to continue a cGAN run, small enough to commit.
+
+    Every network of ``checkpoint`` (a training ``last.pt``) in fp16, the step, schedulers, RNG
+    states and extras; Adam's moments only with ``optimizer`` (in fp16). Copied to
+    ``RUN/cgan/last.pt``, it resumes with ``train_cgan(..., resume=True)``; without optimizer
+    state Adam starts afresh from the weights (docs/model.md measures what that costs).
+    """
+    payload = load_checkpoint(checkpoint, kind=CGAN)
+    state = {key: value for key, value in payload.items() if key not in ("models", "optimizers")}
+    state["models"] = {name: _half(weights) for name, weights in payload["models"].items()}
+    state["optimizers"] = {}
+    if optimizer:
+        for name, opt in payload["optimizers"].items():
+            state["optimizers"][name] = {
+                # Adam's step counts stay as they are: fp16 holds whole numbers only up to 2048
+                "state": {k: {**_half(v), "step": v["step"]} if "step" in v else _half(v) for k, v in opt["state"].items()},
+                "param_groups": opt["param_groups"],
+            }
+    save_checkpoint(Path(out), state)
+    return Path(out)
+
+
 def export_model(
     checkpoint: str | Path,
     out: str | Path,
@@ -184,9 +212,6 @@ def export_model(
     models = payload["models"]
     generator = models.get("generator_ema", models["generator"])
 
-    def half(state: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-        return {k: v.half() if v.is_floating_point() else v for k, v in state.items()}
-
     profile = checkpoint_profile(payload, checkpoint)
     extra: dict[str, Any] = {
         "source": str(checkpoint),
@@ -204,7 +229,7 @@ def export_model(
         extra["recipe_sha256"] = hashlib.sha256(Path(recipe).read_bytes()).hexdigest()
     shipped = {
         "format": CHECKPOINT_FORMAT, "kind": CGAN, "step": int(payload["step"]), "config": payload["config"],
-        "models": {"encoder": half(models["encoder"]), "generator": half(generator)}, "extra": extra,
+        "models": {"encoder": _half(models["encoder"]), "generator": _half(generator)}, "extra": extra,
     }
     out = Path(out)
     save_checkpoint(out, shipped)

@@ -1,0 +1,85 @@
+"""Where the extraction loses street length: the default with one repair step switched off at a time.
+
+On the round-trip tiles (``benchmarks/extraction_roundtrip.py``: real OSM streets burned at 3 px,
+5 m/px), each variant of ``streetlib.extract``'s default is scored against both truths: the raw
+one (total length error) and the held-once one (median absolute length error per tile,
+intersection F1 within 20 m). A step that loses length shows as a length error closer to 0 when
+it is switched off; the price of switching it off shows in the F1.
+
+    .venv/bin/python benchmarks/extraction_length.py [--quick] [--variants default no-spurs ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles, held_once_scores  # noqa: E402
+
+from streetlib.extract import extract_graph  # noqa: E402
+from streetlib.fidelity import node_scores  # noqa: E402
+
+VARIANTS = {
+    "default": {},
+    "no-spurs": {"min_spur_m": 0.0},
+    "no-end-snapping": {"snap_border_px": 0},
+    "no-junction-merging": {"cluster_junctions": False, "junction_merge_m": 0.0},
+    "no-junction-shift": {"junction_shift_m": 0.0},
+    "no-smoothing": {"smooth_iterations": 0},
+    "no-simplification": {"simplify_m": 0.0},
+    "no-hole-or-speck-removal": {"min_hole_px": 0, "min_speck_px": 0},
+    "no-smoothing-simplify-1.5m": {"smooth_iterations": 0, "simplify_m": 1.5},
+    "no-smoothing-simplify-3.5m": {"smooth_iterations": 0, "simplify_m": 3.5},
+    "no-smoothing-no-simplification": {"smooth_iterations": 0, "simplify_m": 0.0},
+}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="three shared cities, two tiles each")
+    parser.add_argument("--max-per-city", type=int, default=6)
+    parser.add_argument("--variants", nargs="*", default=list(VARIANTS), choices=list(VARIANTS))
+    args = parser.parse_args(argv)
+
+    tiles = []
+    for area, path, px in SAMPLE_AREAS:
+        tiles += area_tiles(area, path, px, max_tiles=4, min_length_km=3.0)
+    if SHARED.is_dir():
+        for area, rel in SHARED_AREAS[: 3 if args.quick else None]:
+            if (SHARED / rel).is_file():
+                tiles += area_tiles(area, str(SHARED / rel), 512, max_tiles=2 if args.quick else args.max_per_city,
+                                    min_length_km=20.0)
+    rows = []
+    for tile in tiles:
+        true_length = sum(float(d["length"]) for *_, d in tile.truth.edges(data=True))
+        for name in args.variants:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                G = extract_graph(tile.image, transform=tile.transform, crs=tile.crs, **VARIANTS[name])
+            length = sum(float(d["length"]) for *_, d in G.edges(data=True))
+            rows.append({"tile": tile.name, "variant": name, "length_true_m": true_length, "length_pred_m": length,
+                         "f1_20m": node_scores(tile.truth, G, kind="intersection", radius_m=20.0)["f1"],
+                         **held_once_scores(tile, G)})
+    table = pd.DataFrame(rows)
+    print(f"{len(tiles)} tiles\n")
+    print("| variant | raw truth: length error | F1@20 m | held-once truth: median abs length error | F1@20 m | "
+          "length vs default |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: |")
+    default_length = table.loc[table["variant"] == "default", "length_pred_m"].sum()
+    for name in args.variants:
+        t = table[table["variant"] == name]
+        raw = t["length_pred_m"].sum() / t["length_true_m"].sum() - 1
+        print(f"| {name} | {100 * raw:+.1f} % | {t['f1_20m'].mean():.3f} | "
+              f"{100 * np.abs(t['held_length_error']).median():.1f} % | {t['held_intersection_f1_20m'].mean():.3f} | "
+              f"{100 * (t['length_pred_m'].sum() / default_length - 1):+.2f} % |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
