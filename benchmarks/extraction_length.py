@@ -37,6 +37,10 @@ VARIANTS = {
     "no-smoothing-simplify-1.5m": {"smooth_iterations": 0, "simplify_m": 1.5},
     "no-smoothing-simplify-3.5m": {"smooth_iterations": 0, "simplify_m": 3.5},
     "no-smoothing-no-simplification": {"smooth_iterations": 0, "simplify_m": 0.0},
+    "junction-merge-20m": {"junction_merge_m": 20.0},
+    "junction-merge-25m": {"junction_merge_m": 25.0},
+    "junction-shift-25m": {"junction_shift_m": 25.0},
+    "spurs-25m": {"min_spur_m": 25.0},
 }
 
 

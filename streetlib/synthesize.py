@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -33,6 +32,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from streetlib.atomic import atomic_path
 from streetlib.encoding import encode_conditions, target_to_streets
 from streetlib.errors import StreetlibError
 from streetlib.nn import define_generator
@@ -308,15 +308,14 @@ def write_conditions(path: str | Path, tile) -> Path:
     import rasterio
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     bands = np.stack([np.asarray(getattr(tile, b), dtype=np.float32) for b in CONDITION_BANDS])
-    tmp = path.with_name(path.name + ".tmp")
-    with rasterio.open(tmp, "w", driver="GTiff", height=bands.shape[1], width=bands.shape[2], count=3,
-                       dtype="float32", crs=tile.crs or None, transform=tile.transform, compress="deflate") as dst:
+    with atomic_path(path) as tmp, rasterio.open(
+        tmp, "w", driver="GTiff", height=bands.shape[1], width=bands.shape[2], count=3, dtype="float32",
+        crs=tile.crs or None, transform=tile.transform, compress="deflate",
+    ) as dst:
         dst.write(bands)
         for i, name in enumerate(CONDITION_BANDS, start=1):
             dst.set_band_description(i, name)
-    os.replace(tmp, path)
     return path
 
 
@@ -333,9 +332,8 @@ def write_samples(samples: np.ndarray, out_dir: str | Path, *, stem: str, transf
         tif = out / f"{stem}_sample_{i:02d}.tif"
         write_geotiff(tif, np.ascontiguousarray(sample, dtype=np.uint8), transform, crs)
         png = tif.with_suffix(".png")
-        tmp = png.with_name(f".{png.stem}.tmp.png")
-        plt.imsave(tmp, sample, cmap="gray", vmin=0, vmax=255)
-        os.replace(tmp, png)
+        with atomic_path(png) as tmp:
+            plt.imsave(tmp, sample, cmap="gray", vmin=0, vmax=255)
         written += [tif, png]
     return written
 
