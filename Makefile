@@ -148,8 +148,10 @@ $(REPORT): $(EXECUTED) streetlib/notebook.py
 report: $(REPORT)  ## one HTML page of the executed notebooks (code hidden, figures and tables kept)
 
 # figures shown in the README, small PNG copies committed under docs/ (never hand-edited)
-DOC_FIGURES := 01_dataset_tiles 02_autoencoder_reconstructions 03_cgan_samples 04_extraction_steps \
-               05_statistics_distributions 05_statistics_no_bridges 06_visual_cases 06_visual_variability 06_visual_export
+DOC_FIGURES := 01_dataset_tiles 02_autoencoder_reconstructions 03_cgan_samples 03_cgan_world_test_tiles \
+               03_cgan_world_vs_sample 04_extraction_steps 05_statistics_distributions 05_statistics_world_distributions \
+               05_statistics_no_bridges 06_visual_cases 06_visual_world_cases 06_visual_variability 06_visual_export \
+               06_visual_scene
 docs: $(EXECUTED)  ## regenerate the README figures under docs/ from a reproduce run
 	$(BIN)/python -m streetlib.notebook docs $(FIGURES) $(DOCS) $(DOC_FIGURES)
 

@@ -8,6 +8,8 @@ seed: 0
 data: data/sample
 run: runs/sample
 device: auto
+threads: 1             # one torch thread: the same networks on every machine, and on a shared 2-core VM
+                       # 2 threads ran 3-10x slower than 1 whenever another job used the other core
 encoding:
   landuse: code          # the paper's single land-use band
   terrain: elevation     # the paper's elevation band
