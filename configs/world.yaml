@@ -36,6 +36,7 @@ train_cgan:
   checkpoint_every: 500
   ema_decay: 0.999
   validate_every: 2000   # scores G on 160 tiles of the validation areas; best.pt keeps the best score
+  snapshot_every: 2000   # the networks every 2000 steps, for benchmarks/validate_checkpoints.py
 loader:
   select_split: val      # validation areas pick the best autoencoder; the test areas pick nothing
   sample_tiles: 6

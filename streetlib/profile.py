@@ -166,6 +166,7 @@ class Phase:
     # cGAN only: every N steps score G's layouts on held-out tiles (streetlib.quality.validation_score),
     # append them to validation.csv and keep the best as best.pt; 0 = never
     validate_every: int = 0
+    snapshot_every: int = 0  # cGAN only: keep the networks every N steps as snapshots/step_NNNNNN.pt (for choosing later); 0 = never
 
 
 @dataclasses.dataclass(frozen=True)
@@ -221,8 +222,8 @@ class Profile:
                 raise StreetlibError(f"{where}: {phase}.optim.lr_step must be >= 1 and lr_gamma in (0, 1]")
             if p.optim.decay_from < 0:
                 raise StreetlibError(f"{where}: {phase}.optim.decay_from must be >= 0, got {p.optim.decay_from}")
-            if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every) < 0:
-                raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate_every >= 0")
+            if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every, p.snapshot_every) < 0:
+                raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate/snapshot_every >= 0")
             if p.l1_weight < 0:
                 raise StreetlibError(f"{where}: {phase}.l1_weight must be >= 0")
             if not 0 <= p.ema_decay < 1:

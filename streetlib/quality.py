@@ -46,7 +46,9 @@ def raster_scores(raster: np.ndarray, tile: Any, *, seed: int = 0, threshold: fl
     Returns
     -------
     dict: :data:`streetlib.metrics.PAPER_METRICS`, the extras of
-    :func:`streetlib.metrics.layout_extras`, and ``street_pixel_share``.
+    :func:`streetlib.metrics.layout_extras`, ``street_pixel_share``, and ``explained_share``
+    (:func:`streetlib.fidelity.raster_fidelity`: low where the raster has blobs no street
+    stroke accounts for).
     """
     import networkx as nx
 
@@ -64,6 +66,13 @@ def raster_scores(raster: np.ndarray, tile: Any, *, seed: int = 0, threshold: fl
         row = layout_metrics(G, seed=seed, area_km2=area_km2)
         row.update(layout_extras(G))
     row["street_pixel_share"] = float(street.mean())
+    if G.number_of_edges():
+        from streetlib.fidelity import raster_fidelity
+
+        # blobs and smears are street pixels no stroke along the graph accounts for
+        row["explained_share"] = raster_fidelity(raster, G, transform=tile.transform, threshold=threshold)["explained_share"]
+    else:
+        row["explained_share"] = math.nan
     return row
 
 
@@ -140,7 +149,8 @@ def validation_score(
     ``ks`` (mean KS statistic), per metric ``w1_<metric>``, ``ks_<metric>``,
     ``synthesized_mean_<metric>``; ``largest_piece_median`` (median share of a
     layout's street length in its largest connected piece) and ``dead_end_ratio``
-    (synthesized over real mean dead-end share); :func:`condition_shares` of the
+    (synthesized over real mean dead-end share); ``explained_share`` (mean over the layouts, see
+    :func:`raster_scores`); :func:`condition_shares` of the
     synthesized and (prefix ``real_``) the real set; ``real_rows`` and
     ``synthesized_rows`` (per layout).
     """
@@ -175,6 +185,7 @@ def _summary(table, real_rows, rows, synth_counts, real_counts) -> dict[str, Any
         out[f"ks_{metric}"] = float(table.loc[metric, "ks_statistic"])
         out[f"synthesized_mean_{metric}"] = float(table.loc[metric, "synthesized_mean"])
         out[f"real_mean_{metric}"] = float(table.loc[metric, "real_mean"])
+    out["explained_share"] = float(np.nanmean([r["explained_share"] for r in rows])) if rows else math.nan
     pieces = [r["largest_component_length_share"] for r in rows]
     out["largest_piece_median"] = float(np.nanmedian(pieces)) if np.isfinite(pieces).any() else math.nan
     real_dead = np.nanmean([r["dead_end_share"] for r in real_rows])

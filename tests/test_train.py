@@ -156,7 +156,7 @@ def test_validation_during_training_keeps_the_best_and_changes_nothing_else(data
     train_cgan(plain, progress=False)
     validated = tiny_profile(data, tmp_path / "validated", ae_steps=6, cgan_steps=6)
     validated = validated.replace(
-        train_cgan=dataclasses.replace(validated.train_cgan, validate_every=3),
+        train_cgan=dataclasses.replace(validated.train_cgan, validate_every=3, snapshot_every=2),
         loader=dataclasses.replace(validated.loader, validation_tiles=3),
     )
     train_autoencoder(validated, progress=False)
@@ -164,6 +164,8 @@ def test_validation_during_training_keeps_the_best_and_changes_nothing_else(data
     # scoring draws its own dropout masks and seeds: the training RNGs and so the weights are untouched
     _assert_same(load_checkpoint(tmp_path / "plain" / "cgan" / "last.pt")["models"],
                  load_checkpoint(gan.last)["models"])
+    snapshots = sorted(p.name for p in (gan.directory / "snapshots").glob("*.pt"))
+    assert snapshots == ["step_000002.pt", "step_000004.pt", "step_000006.pt"]
     table = read_losses(gan.directory / "validation.csv")
     assert table["step"].tolist() == [3, 6] and table["score"].notna().all()
     best = load_checkpoint(gan.directory / "best.pt", kind="cgan")

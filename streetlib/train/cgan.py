@@ -8,7 +8,8 @@ seconds, lr, loss_d, loss_g, d_real, d_fake, l1), ``last.pt`` (self-contained:
 it holds the frozen encoder too, and with ``train_cgan.ema_decay > 0`` the
 moving average of G that synthesis uses), ``samples/step_NNNNNN.png``
 (conditions, real, G(F_s) without and with dropout), with ``validate_every``
-``validation.csv`` and ``best.pt`` (the best validation score), and for
+``validation.csv`` and ``best.pt`` (the best validation score), with ``snapshot_every``
+``snapshots/step_NNNNNN.pt`` (the networks, to choose from later), and for
 multi-process runs ``ddp_sync.json`` (per-rank parameter fingerprints at the end).
 """
 
@@ -223,13 +224,18 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
             save_checkpoint(out / "best.pt", {**now, "optimizers": {}, "schedulers": {},
                                               "extra": {**now["extra"], "validation": scores}})
 
+    def snapshot() -> None:
+        now = payload_now()
+        save_checkpoint(out / "snapshots" / f"step_{state.step:06d}.pt", {**now, "optimizers": {}, "schedulers": {}})
+
     generator.train()
     discriminator.train()
     try:
         run_loop(
             desc="cgan", batches=make_loader(profile, phase, data_dir, process, state.step, phase.steps),
             state=state, phase=phase, step_fn=step_fn, payload=payload_now, last=last, log=log, process=process,
-            device=device, hooks=[(phase.sample_every, sample_grid), (phase.validate_every if validation else 0, validate)],
+            device=device, hooks=[(phase.sample_every, sample_grid), (phase.validate_every if validation else 0, validate),
+                                  (phase.snapshot_every, snapshot)],
             postfix=lambda values: {"d": f"{values['loss_d']:.3f}", "g": f"{values['loss_g']:.3f}"}, progress=progress,
         )
         if process.main and not last.exists():
@@ -248,7 +254,7 @@ class Validation:
     one row of ``validation.csv`` per evaluation."""
 
     COLUMNS = ["step", "seconds", "score", "ks", "largest_piece_median", "dead_end_ratio", "water_share_of_streets",
-               "street_share_parkland", "street_share_residential",
+               "street_share_parkland", "street_share_residential", "explained_share",
                *(f"{kind}_{m}" for kind in ("w1", "synthesized_mean") for m in PAPER_METRICS)]
 
     def __init__(self, profile: Profile, data: Path, out: Path, *, resume_step: int | None):

@@ -1,0 +1,71 @@
+"""Score saved checkpoints of a run on its validation areas, for choosing the model to ship.
+
+Each checkpoint (its moving average of G when it has one) draws one layout per tile of
+``--split`` (``--tiles`` of them, spread evenly), scored by ``streetlib.quality.validation_score``
+as training does, plus the mean explained share of the rasters (blobs and smears lower it). The
+choice rule: the lowest score among the checkpoints whose explained share is at least
+``--min-explained``.
+
+Usage::
+
+    .venv/bin/python benchmarks/validate_checkpoints.py --data data/world_model runs/world/snapshots/*.pt
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("checkpoints", nargs="+")
+    parser.add_argument("--data", required=True)
+    parser.add_argument("--split", default="val")
+    parser.add_argument("--tiles", type=int, default=160)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--min-explained", type=float, default=0.95)
+    parser.add_argument("--threads", type=int, default=1)
+    args = parser.parse_args(argv)
+
+    import torch
+
+    from streetlib.dataset import load_manifest, read_tile, tile_ids
+    from streetlib.quality import raster_scores, validation_score
+    from streetlib.synthesize import load_synthesizer
+
+    torch.set_num_threads(args.threads)
+    manifest = load_manifest(args.data)
+    ids = tile_ids(manifest, args.split)
+    picks = np.unique(np.linspace(0, len(ids) - 1, min(args.tiles, len(ids))).round().astype(int))
+    tiles = [read_tile(args.data, ids[int(i)], manifest) for i in picks]
+    real = [raster_scores(t.streets, t, seed=args.seed + i) for i, t in enumerate(tiles)]
+    rows = []
+    for path in args.checkpoints:
+        synth = load_synthesizer(path)
+        s = validation_score(synth, tiles, seed=args.seed, real_rows=real)
+        rows.append((path, synth, s))
+    print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
+    print("| checkpoint | step | score | KS | explained share | largest piece | dead ends / real | streets on water |"
+          " street share of parkland | of residential |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    eligible = [r for r in rows if r[2]["explained_share"] >= args.min_explained]
+    best = min(eligible or rows, key=lambda r: r[2]["score"])
+    for path, _, s in rows:
+        step = int(torch.load(path, weights_only=True, map_location="cpu")["step"])
+        mark = " **chosen**" if path == best[0] else ""
+        print(f"| {Path(path).name}{mark} | {step} | {s['score']:.3f} | {s['ks']:.3f} | {s['explained_share']:.3f} | "
+              f"{s['largest_piece_median']:.2f} | {s['dead_end_ratio']:.2f} | {s['water_share_of_streets']:.4f} | "
+              f"{s['street_share_parkland']:.3f} | {s['street_share_residential']:.3f} |")
+    print(f"\nchosen: {best[0]} (lowest score with explained share >= {args.min_explained})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
