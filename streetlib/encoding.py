@@ -23,7 +23,9 @@ an all-zero elevation band.
 
 Options (:class:`streetlib.profile.Encoding`): ``landuse="onehot"``
 replaces band 2 by ten 0/1 bands (one per code) so that the network does not
-read an order into category codes; ``terrain="slope"`` replaces band 0 by the
+read an order into category codes, and with ``unmapped_below`` leaves all ten
+at 0 where "other" land lies in a mostly unmapped neighbourhood (unknown, not
+open: :func:`unmapped`); ``terrain="slope"`` replaces band 0 by the
 slope magnitude |grad z| / ``slope_scale`` (0.3 rise/run = 1) in [0, 1], and
 ``terrain="elevation+slope"`` keeps both. Channel order is always terrain,
 population, land use.
@@ -99,10 +101,36 @@ def encode_conditions(
     codes = landuse_t.long().clamp(0, MAX_LANDUSE_CODE)
     if encoding.landuse == "onehot":
         onehot = F.one_hot(codes, N_LANDUSE_CODES).to(torch.float32)  # (..., H, W, 10)
+        if encoding.unmapped_below > 0:
+            unknown = unmapped(codes, encoding.unmapped_below, encoding.unmapped_window_px)
+            onehot = onehot * (~unknown).unsqueeze(-1).to(torch.float32)
         bands.extend(onehot.movedim(-1, 0).unbind(0))
     else:
         bands.append(codes.to(torch.float32) / MAX_LANDUSE_CODE)
     return torch.stack(bands, dim=-3)
+
+
+def unmapped(codes: torch.Tensor, below: float, window_px: int) -> torch.Tensor:
+    """Where land of no mapped use is unknown rather than open: "other" pixels whose square of
+    ``window_px`` around them (clipped at the raster's edge) is less than ``below`` mapped.
+
+    Parameters
+    ----------
+    codes : integer (..., H, W) land-use codes
+    below : share of mapped land (codes other than 0) under which "other" counts as unknown
+    window_px : side of the square, pixels (made odd)
+
+    Returns
+    -------
+    bool (..., H, W)
+    """
+    k = int(window_px) | 1
+    shape = codes.shape
+    mapped = (codes != 0).to(torch.float32).reshape(-1, 1, *shape[-2:])
+    # a box mean as two 1-D passes (separable; the clipped box is a product of clipped intervals)
+    share = F.avg_pool2d(mapped, (1, k), stride=1, padding=(0, k // 2), count_include_pad=False)
+    share = F.avg_pool2d(share, (k, 1), stride=1, padding=(k // 2, 0), count_include_pad=False)
+    return (share.reshape(shape) < below) & (codes == 0)
 
 
 def encode_item(item: Mapping[str, Any], *, encoding: Encoding, resolution_m: float) -> torch.Tensor:

@@ -40,6 +40,10 @@ class Encoding:
     ``terrain``: ``elevation`` = one band, (elevation - tile mean) / elevation_scale_m
     (the paper's elevation image); ``slope`` = one band of slope magnitude /
     slope_scale; ``elevation+slope`` = both.
+    ``unmapped_below`` (one-hot only): land of no mapped use ("other") where less than this
+    share of the ``unmapped_window_px`` square around it is mapped is *unknown*, all ten
+    land-use bands 0, instead of "other": an extract without land-use polygons does not say
+    that its land is open; 0 = off (every "other" pixel is "other").
     """
 
     landuse: Literal["code", "onehot"] = "code"
@@ -47,11 +51,17 @@ class Encoding:
     population_max: float = POPULATION_MAX_PER_KM2
     elevation_scale_m: float = ELEVATION_SCALE_M
     slope_scale: float = SLOPE_SCALE
+    unmapped_below: float = 0.0
+    unmapped_window_px: int = 65
 
     def __post_init__(self) -> None:
         for name in ("population_max", "elevation_scale_m", "slope_scale"):
             if getattr(self, name) <= 0:
                 raise StreetlibError(f"encoding.{name} must be positive, got {getattr(self, name)}")
+        if not 0.0 <= self.unmapped_below <= 1.0 or self.unmapped_window_px < 1:
+            raise StreetlibError("encoding.unmapped_below must be in [0, 1] and unmapped_window_px >= 1")
+        if self.unmapped_below > 0 and self.landuse != "onehot":
+            raise StreetlibError("encoding.unmapped_below needs landuse: onehot (unknown land is all bands 0)")
 
     @property
     def channels(self) -> int:

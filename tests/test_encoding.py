@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from streetlib.encoding import encode_conditions, slope, streets_to_target, target_to_streets
+from streetlib.errors import StreetlibError
 from streetlib.profile import Encoding
 
 
@@ -80,3 +81,23 @@ def test_streets_round_trip_and_threshold():
     # the extraction threshold 127 means "network output >= 0"
     out = target_to_streets(torch.tensor([[[-0.01, 0.0, 0.5, 2.0]]]))
     assert (out > 127).tolist() == [[False, True, True, True]] and out.dtype == np.uint8
+
+
+def test_unmapped_other_land_is_unknown_not_open():
+    from streetlib.encoding import unmapped
+    from streetlib.profile import Encoding
+
+    codes = np.zeros((96, 96), np.uint8)  # an extract without any land-use polygon
+    codes[:, 48:] = 1  # ... except its right half, mapped residential
+    codes[40:44, 70:74] = 0  # a small open lot inside the mapped half
+    unknown = unmapped(torch.from_numpy(codes).long(), 0.3, 31).numpy()
+    assert unknown[:, :20].all()  # deep in the unmapped half
+    assert not unknown[40:44, 70:74].any()  # open land among mapped land stays "other"
+    assert not unknown[:, 48:].any()  # mapped land is never unknown
+    encoding = Encoding(landuse="onehot", unmapped_below=0.3, unmapped_window_px=31)
+    x = encode_conditions(codes, np.zeros((96, 96), np.float32), np.zeros((96, 96), np.float32), encoding=encoding)
+    landuse = x[-10:]
+    assert torch.equal(landuse[:, :, :20].sum(0), torch.zeros(96, 20))  # all ten bands 0
+    assert torch.equal(landuse[0, 40:44, 70:74], torch.ones(4, 4))  # "other"
+    with pytest.raises(StreetlibError, match="needs landuse: onehot"):
+        Encoding(unmapped_below=0.3)
