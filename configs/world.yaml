@@ -28,9 +28,13 @@ train_autoencoder:
   checkpoint_every: 500
   eval_every: 100
 train_cgan:
-  steps: 48000           # about 5 h at one thread on the 2-core machine (docs/model.md)
+  # constant, then linear to 0 (pix2pix's schedule). The run first planned 48,000 steps decaying from 24,000:
+  # at the constant rate G drew the real street density by step 8,000, then collapsed to a few long
+  # curves (2 intersections per tile by step 10,000); resumed from step 8,000, the rate now falls to 0
+  # by step 16,000 (docs/model.md, benchmarks/RESULTS.md "World model")
+  steps: 16000
   batch_size: 8
-  optim: {lr: 2.0e-4, betas: [0.5, 0.999], schedule: linear, decay_from: 24000}   # pix2pix: constant, then linear to 0
+  optim: {lr: 2.0e-4, betas: [0.5, 0.999], schedule: linear, decay_from: 8000}
   log_every: 10
   sample_every: 2000
   checkpoint_every: 500

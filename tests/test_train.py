@@ -304,3 +304,21 @@ def test_a_committed_resume_state_continues_the_run(trained, tmp_path, optimizer
         with pytest.warns(UserWarning, match="no optimizer state"):
             result = train_cgan(more, resume=True, progress=False)
     assert result.step == 44 and read_losses(result.losses)["step"].tolist() == [41, 42, 43, 44]
+
+
+def test_resuming_from_a_best_checkpoint_puts_the_schedule_where_its_step_is(trained, tmp_path):
+    from streetlib.profile import Optim
+
+    profile, _, gan = trained
+    payload = load_checkpoint(gan.last)
+    payload.update(optimizers={}, schedulers={})  # as best.pt keeps it
+    run = tmp_path / "from_best"
+    (run / "cgan").mkdir(parents=True)
+    torch.save(payload, run / "cgan" / "last.pt")
+    linear = Optim(schedule="linear", decay_from=20)
+    more = profile.replace(run=str(run), train_cgan=dataclasses.replace(profile.train_cgan, steps=44, optim=linear))
+    with pytest.warns(UserWarning, match="no optimizer state"):
+        result = train_cgan(more, resume=True, progress=False)
+    lrs = read_losses(result.losses)["lr"].tolist()
+    # linear from step 20 to 0 at step 44: the rates of steps 41..44 (read before each step's decay)
+    assert lrs == pytest.approx([2e-4 * (44 - s) / 24 for s in range(40, 44)], rel=1e-5)

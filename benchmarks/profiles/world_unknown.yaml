@@ -6,5 +6,5 @@ run: runs/world_unknown
 encoding: {unmapped_below: 0.3, unmapped_window_px: 65}
 loader: {min_landuse_mapped: 0.0}
 train_cgan:
-  steps: 40000
-  optim: {decay_from: 20000}
+  steps: 20000
+  optim: {decay_from: 8000}

@@ -17,6 +17,7 @@ import dataclasses
 import random
 import signal
 import time
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
@@ -188,6 +189,18 @@ def make_optimizer(module: nn.Module, phase: Phase):
     else:
         sched = torch.optim.lr_scheduler.StepLR(opt, step_size=phase.optim.lr_step, gamma=phase.optim.lr_gamma)
     return opt, sched
+
+
+def fast_forward(scheduler: torch.optim.lr_scheduler.LRScheduler, step: int) -> None:
+    """Put a freshly made scheduler (and its optimizer's learning rates) where ``step`` steps would.
+
+    Steps it ``step`` times: some schedules (StepLR) update the rate from the last one, not in
+    closed form.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "scheduler.step() before optimizer.step()": nothing is being skipped here
+        for _ in range(step - scheduler.last_epoch):
+            scheduler.step()
 
 
 @dataclasses.dataclass(frozen=True)
