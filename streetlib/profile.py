@@ -172,6 +172,7 @@ class Phase:
     checkpoint_every: int = 100  # last.pt every N steps (also at the end and on SIGINT/SIGTERM)
     eval_every: int = 50  # autoencoder only: held-out L2, keeps best.pt
     l1_weight: float = 0.0  # cGAN only: weight of an L1 term added to L_G; 0 = the paper
+    cldice_weight: float = 0.0  # cGAN only: weight of 1 - clDice(G(F), y) added to L_G (topology); 0 = the paper
     ema_decay: float = 0.0  # cGAN only: keep an exponential moving average of G's weights; 0 = off (the paper)
     # cGAN only: every N steps score G's layouts on held-out tiles (streetlib.quality.validation_score),
     # append them to validation.csv and keep the best as best.pt; 0 = never
@@ -234,8 +235,8 @@ class Profile:
                 raise StreetlibError(f"{where}: {phase}.optim.decay_from must be >= 0, got {p.optim.decay_from}")
             if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every, p.snapshot_every) < 0:
                 raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate/snapshot_every >= 0")
-            if p.l1_weight < 0:
-                raise StreetlibError(f"{where}: {phase}.l1_weight must be >= 0")
+            if p.l1_weight < 0 or p.cldice_weight < 0:
+                raise StreetlibError(f"{where}: {phase}.l1_weight and cldice_weight must be >= 0")
             if not 0 <= p.ema_decay < 1:
                 raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
 

@@ -322,3 +322,20 @@ def test_resuming_from_a_best_checkpoint_puts_the_schedule_where_its_step_is(tra
     lrs = read_losses(result.losses)["lr"].tolist()
     # linear from step 20 to 0 at step 44: the rates of steps 41..44 (read before each step's decay)
     assert lrs == pytest.approx([2e-4 * (44 - s) / 24 for s in range(40, 44)], rel=1e-5)
+
+
+def test_a_topology_term_can_join_the_generator_loss(data, tmp_path):
+    from streetlib.train.losses import cldice_loss, soft_skeleton
+
+    line = torch.zeros(1, 1, 32, 32)
+    line[..., 15:18, 2:30] = 1.0
+    assert torch.equal(soft_skeleton(line)[0, 0].nonzero()[:, 0].unique(), torch.tensor([16]))  # the centre row
+    broken = line.clone()
+    broken[..., :, 14:18] = 0.0
+    assert cldice_loss(line, line).item() == pytest.approx(0.0, abs=1e-6)
+    assert cldice_loss(broken, line).item() > 0.05  # a gap costs topology
+    profile = tiny_profile(data, tmp_path / "run", ae_steps=4, cgan_steps=4)
+    profile = profile.replace(train_cgan=dataclasses.replace(profile.train_cgan, cldice_weight=1.0))
+    train_autoencoder(profile, progress=False)
+    losses = read_losses(train_cgan(profile, progress=False).losses)
+    assert losses["cldice"].between(0, 1).all() and len(losses) == 4

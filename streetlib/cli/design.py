@@ -87,5 +87,6 @@ def run(args: argparse.Namespace) -> int:
                 value = value / 1000
             cells.append(f"{'-' if value is None or (isinstance(value, float) and math.isnan(value)) else columns[c][1].format(value):>13}")
         print(f"{name:<11} " + "  ".join(cells))
-    print(f"wrote {args.out}/design_XX.(gpkg|shp|geojson|tif|png) and metrics.csv")
+    formats = "gpkg|shp|geojson|tif|png" + ("|glb|html" if args.scene else "")
+    print(f"wrote {args.out}/design_XX.({formats}) and metrics.csv")
     return 0

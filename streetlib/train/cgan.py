@@ -65,7 +65,7 @@ from streetlib.train.loop import (
     seed_everything,
     write_config,
 )
-from streetlib.train.losses import lsgan_discriminator_loss, lsgan_generator_loss
+from streetlib.train.losses import cldice_loss, lsgan_discriminator_loss, lsgan_generator_loss
 
 
 def train_cgan(
@@ -176,6 +176,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     if process.main:
         write_config(out, profile)
         columns = ["step", "seconds", "lr", "loss_d", "loss_g", "d_real", "d_fake", "l1"]
+        if phase.cldice_weight > 0:
+            columns.append("cldice")
         log = LossLog(out / "losses.csv", columns, resume_step=state.step if resume else None)
     validation = Validation(profile, data_dir, out, resume_step=state.step if resume else None) \
         if process.main and phase.validate_every else None
@@ -200,6 +202,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         cond = batch["condition"].to(device, non_blocking=True).contiguous(memory_format=fmt)
         real = batch["target"].to(device, non_blocking=True).contiguous(memory_format=fmt)
         result = cgan_step(encoder, g, d, opt_g, opt_d, cond, real, autocast=autocast, l1_weight=phase.l1_weight,
+                           cldice_weight=phase.cldice_weight,
                            input_noise=profile.discriminator.input_noise, generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
         sched_g.step()
@@ -316,6 +319,7 @@ def cgan_step(
     *,
     autocast=nullcontext,
     l1_weight: float = 0.0,
+    cldice_weight: float = 0.0,
     input_noise: float = 0.0,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
 ) -> dict[str, torch.Tensor]:
@@ -328,6 +332,8 @@ def cgan_step(
     cond : (B, C_in, S, S) encoded conditions; real : (B, 1, S, S) street targets in [-1, 1]
     autocast : context factory (bf16 autocast on CUDA, else a no-op)
     l1_weight : weight of the optional L1(G(F), y) term in L_G (0 = the paper)
+    cldice_weight : weight of the optional 1 - clDice(G(F), y) term in L_G
+        (:func:`streetlib.train.losses.cldice_loss`: street connectivity against the paired tile; 0 = the paper)
     input_noise : std of Gaussian noise added to every image D sees, real and fake
         (instance noise; 0 = the paper). Real streets are exactly -1/+1, which tanh only
         reaches in saturation: without noise D can tell fakes by their exactness and push
@@ -366,11 +372,16 @@ def cgan_step(
         l1 = torch.mean(torch.abs(fake.float() - real))
     if l1_weight > 0:
         loss_g = loss_g + l1_weight * l1
+    out = {}
+    if cldice_weight > 0:
+        topology = cldice_loss((fake.float() + 1) / 2, (real + 1) / 2)
+        loss_g = loss_g + cldice_weight * topology
+        out["cldice"] = topology.detach()
     opt_g.zero_grad(set_to_none=True)
     loss_g.backward()
     opt_g.step()
     return {"loss_d": loss_d.detach(), "loss_g": loss_g.detach(), "d_real": d_real.detach().mean(),
-            "d_fake": d_fake.detach().mean(), "l1": l1.detach()}
+            "d_fake": d_fake.detach().mean(), "l1": l1.detach(), **out}
 
 
 @torch.no_grad()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 
 
 def lsgan_discriminator_loss(d_real: torch.Tensor, d_fake: torch.Tensor) -> torch.Tensor:
@@ -22,3 +23,48 @@ def lsgan_discriminator_loss(d_real: torch.Tensor, d_fake: torch.Tensor) -> torc
 def lsgan_generator_loss(d_fake: torch.Tensor) -> torch.Tensor:
     """Paper eq. (2): L_G = E[(D(G(F), F) - 1)^2]. ``d_fake``: raw patch scores, any shape."""
     return torch.mean((d_fake - 1.0) ** 2)
+
+
+# --------------------------------------------------------------------------- topology (optional, not the paper's)
+
+
+def _max3(x: torch.Tensor) -> torch.Tensor:
+    """3 x 3 max filter of (B, C, H, W), edge-padded: two 1-D passes of shifted maxima (on the CPU
+    about 30x faster than ``max_pool2d(x, 3, 1, 1)``, same values)."""
+    rows = torch.maximum(x, torch.maximum(F.pad(x, (0, 0, 1, 0), mode="replicate")[..., :-1, :],
+                                          F.pad(x, (0, 0, 0, 1), mode="replicate")[..., 1:, :]))
+    return torch.maximum(rows, torch.maximum(F.pad(rows, (1, 0, 0, 0), mode="replicate")[..., :-1],
+                                             F.pad(rows, (0, 1, 0, 0), mode="replicate")[..., 1:]))
+
+
+def soft_skeleton(x: torch.Tensor, iterations: int = 3) -> torch.Tensor:
+    """Differentiable skeleton of soft masks (Shit et al. 2021, clDice): x (B, 1, H, W) in [0, 1].
+
+    Iterated soft erosion (min filter) keeps, at each scale, what an opening removes; for 3 px
+    strokes three iterations reach the centre line.
+    """
+    def erode(y):
+        return -_max3(-y)
+
+    def opened(y):
+        return _max3(erode(y))
+
+    skeleton = F.relu(x - opened(x))
+    for _ in range(iterations):
+        x = erode(x)
+        delta = F.relu(x - opened(x))
+        skeleton = skeleton + F.relu(delta - skeleton * delta)
+    return skeleton
+
+
+def cldice_loss(pred: torch.Tensor, true: torch.Tensor, *, iterations: int = 3, eps: float = 1.0) -> torch.Tensor:
+    """1 - clDice of street masks in [0, 1], (B, 1, H, W): how much of each skeleton lies on the other mask.
+
+    Topology precision: the predicted skeleton's share on the true streets; sensitivity: the true
+    skeleton's share on the predicted streets; their harmonic mean is clDice. A broken street
+    loses sensitivity wherever the gap is, which a pixel loss barely sees.
+    """
+    skel_pred, skel_true = soft_skeleton(pred, iterations), soft_skeleton(true, iterations)
+    precision = ((skel_pred * true).sum() + eps) / (skel_pred.sum() + eps)
+    sensitivity = ((skel_true * pred).sum() + eps) / (skel_true.sum() + eps)
+    return 1.0 - 2.0 * precision * sensitivity / (precision + sensitivity)
