@@ -8,7 +8,7 @@ drawn again at the stroke width, the share of its length off the streets, spurs 
 loops per km; with the milliseconds per tile.
 
 Rasters: ``--samples`` layouts per tile of each model on the tiles of its test areas: the
-16 that ship with a model (``streetlib.models.test_tiles``), or with ``--data`` the disjoint
+16 that ship with a model (``streetlib.models.load_test_tiles``), or with ``--data`` the disjoint
 tiles of that dataset's test split (up to ``--max-tiles``). ``--figure`` draws a few rasters
 with each method's graph on them.
 
@@ -45,10 +45,10 @@ METHODS = {
 
 def held_out_tiles(model: str, data: str | None, max_tiles: int):
     from streetlib.dataset import load_manifest, read_tile, tile_ids
-    from streetlib.models import test_tiles
+    from streetlib.models import load_test_tiles
 
     if data is None:
-        return test_tiles(model if model in ("world",) else "world")
+        return load_test_tiles(model if model in ("world",) else "world")
     from sample_quality import disjoint_tiles
 
     manifest = load_manifest(data)

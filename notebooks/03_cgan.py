@@ -133,11 +133,11 @@ show(plot_sample_rows(rows, max_samples=n_samples), "03_cgan_samples", figures_d
 # next to this run's model, same conditions, same seeds.
 
 # %%
-from streetlib.models import test_tiles
+from streetlib.models import load_test_tiles
 
 if model:
     shipped = load_synthesizer(model)
-    tested = test_tiles(model)
+    tested = load_test_tiles(model)
     rows = [{"label": t.id, "landuse": t.landuse, "real": t.streets, "samples": shipped.sample(t, n=2, seed=config.seed + i)}
             for i, t in enumerate(tested)]
     show(plot_sample_rows(rows, max_samples=2, per_line=2), f"03_cgan_{model}_test_tiles", figures_dir=figures_dir)

@@ -195,16 +195,16 @@ show(fig, "05_statistics_pieces", figures_dir=figures_dir)
 # ## The shipped model on cities it never saw
 #
 # The same statistics for the shipped model on the 16 tiles of its test areas that ship with
-# it (`streetlib.models.test_tiles`), `n_samples` layouts each, next to this run's model on the
+# it (`streetlib.models.load_test_tiles`), `n_samples` layouts each, next to this run's model on the
 # same tiles (`streetlib.quality.validation_score`: W1/σ and KS per metric, lower is closer;
 # the share of each land-use class that is street, against the real share).
 
 # %%
-from streetlib.models import test_tiles
+from streetlib.models import load_test_tiles
 from streetlib.quality import validation_score
 
 if model:
-    tested = test_tiles(model)
+    tested = load_test_tiles(model)
     judged = {name: validation_score(s, tested, samples=n_samples, seed=seed)
               for name, s in ((f"shipped ({model})", load_synthesizer(model)), ("this run", synth))}
     first = next(iter(judged.values()))

@@ -175,14 +175,14 @@ show(fig, "06_visual_export", figures_dir=figures_dir)
 # ## The shipped model: four cases on cities it never saw
 #
 # The same four cases, chosen the same way among the test-area tiles that ship with the shipped
-# model (`streetlib.models.test_tiles`), and three of its layouts each.
+# model (`streetlib.models.load_test_tiles`), and three of its layouts each.
 
 # %%
-from streetlib.models import test_tiles
+from streetlib.models import load_test_tiles
 
 if model:
     shipped = load_synthesizer(model)
-    tested = {t.id: t for t in test_tiles(model)}
+    tested = {t.id: t for t in load_test_tiles(model)}
     picked, shipped_rows = [], []
     for name, code in (("residential", legend.RESIDENTIAL), ("commercial", legend.COMMERCIAL),
                        ("parkland", legend.PARKLAND), ("water", legend.WATER)):

@@ -11,9 +11,9 @@ from streetlib.models import (
     DEFAULT_MODEL,
     MAX_BYTES,
     available,
+    load_test_tiles,
     model_path,
     resolve_checkpoint,
-    test_tiles,
     write_test_tiles,
 )
 
@@ -38,7 +38,7 @@ def test_names_and_paths_resolve(tmp_path):
 
 
 def test_shipped_test_tiles_come_back_georeferenced():
-    tiles = test_tiles(DEFAULT_MODEL)
+    tiles = load_test_tiles(DEFAULT_MODEL)
     assert len(tiles) == 16 and len({t.id.split("/")[0] for t in tiles}) == 3
     for tile in tiles:
         assert tile.streets.dtype == np.uint8 and tile.landuse.shape == tile.streets.shape

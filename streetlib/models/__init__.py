@@ -56,7 +56,7 @@ def resolve_checkpoint(checkpoint: str | Path | None) -> Path:
 # --------------------------------------------------------------------------- test tiles shipped with a model
 
 
-def test_tiles_path(name: str = DEFAULT_MODEL) -> Path:
+def bundled_tiles_path(name: str = DEFAULT_MODEL) -> Path:
     """``streetlib/models/NAME_test_tiles.npz``: tiles of the areas the model was tested on."""
     return MODELS_DIR / f"{name}_test_tiles.npz"
 
@@ -108,7 +108,7 @@ def write_test_tiles(data_dir: str | Path, out: str | Path, *, n: int = 16, spli
     return Path(out)
 
 
-def test_tiles(name: str = DEFAULT_MODEL):
+def load_test_tiles(name: str = DEFAULT_MODEL):
     """The tiles bundled with a shipped model (:func:`write_test_tiles`), as
     :class:`streetlib.dataset.TileArrays` with their area in ``id`` (``area/tile``)."""
     import numpy as np
@@ -116,7 +116,7 @@ def test_tiles(name: str = DEFAULT_MODEL):
 
     from streetlib.dataset import TileArrays
 
-    path = test_tiles_path(name)
+    path = bundled_tiles_path(name)
     if not path.is_file():
         raise StreetlibError(f"model {name!r} ships no test tiles ({path})")
     with np.load(path) as data:
