@@ -19,40 +19,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-METRICS = ("connectivity_index", "intersection_count", "total_street_length_m", "transportation_convenience",
-           "metric_reach_m")
-LABELS = {"connectivity_index": "t_ci", "intersection_count": "t_id", "total_street_length_m": "g_sl",
-          "transportation_convenience": "g_tc", "metric_reach_m": "g_mr"}
-
-
-def plot_learning_curve(validation, losses, *, title: str = ""):
-    """Score and per-metric W1/σ against the step (left), losses smoothed (right)."""
-    import matplotlib.pyplot as plt
-
-    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(14, 3.8))
-    left.plot(validation["step"], validation["score"], "k-o", ms=3, label="score (mean W1/σ)")
-    left.plot(validation["step"], validation["ks"], "-s", color="tab:gray", ms=3, label="mean KS")
-    best = validation.loc[validation["score"].idxmin()]
-    left.axvline(best["step"], color="tab:red", lw=0.8, ls="--", label=f"best: step {int(best['step'])}")
-    left.set_xlabel("step")
-    left.set_title("validation score (lower is closer)", fontsize=9)
-    left.legend(fontsize=7)
-    for metric in METRICS:
-        middle.plot(validation["step"], validation[f"w1_{metric}"], "-o", ms=2, label=LABELS[metric])
-    middle.set_xlabel("step")
-    middle.set_title("W1/σ per metric", fontsize=9)
-    middle.legend(fontsize=7, ncol=2)
-    window = max(1, len(losses) // 100)
-    for column in ("loss_d", "loss_g"):
-        right.plot(losses["step"], losses[column].rolling(window, min_periods=1).mean(), label=column)
-    right.plot(validation["step"], validation["largest_piece_median"], "k--", lw=1, label="largest piece (median share)")
-    right.set_xlabel("step")
-    right.set_title("losses (smoothed) and connectedness", fontsize=9)
-    right.legend(fontsize=7)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    return fig
+from streetlib.metrics import PAPER_METRICS as METRICS  # noqa: E402
+from streetlib.metrics import PAPER_SYMBOLS as LABELS  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -60,15 +28,18 @@ def main(argv=None) -> int:
     parser.add_argument("--run", required=True, help="run directory (RUN/cgan/validation.csv)")
     parser.add_argument("--out", help="figure path (PNG + PDF)")
     parser.add_argument("--every", type=int, default=2, help="table rows: every N-th evaluation")
+    parser.add_argument("--chosen", type=int, help="the step of the checkpoint that shipped, marked in the figure")
+    parser.add_argument("--title", help="figure title (default: RUN: validation areas)")
     args = parser.parse_args(argv)
 
-    from streetlib.plot import save_figure
+    from streetlib.plot import plot_learning_curve, save_figure
     from streetlib.train import read_losses
 
     validation = read_losses(Path(args.run) / "cgan" / "validation.csv")
     losses = read_losses(Path(args.run) / "cgan")
     if args.out:
-        save_figure(plot_learning_curve(validation, losses, title=f"{args.run}: validation areas"), args.out)
+        save_figure(plot_learning_curve(validation, losses, chosen_step=args.chosen,
+                                        title=args.title or f"{args.run}: validation areas"), args.out)
     best = int(validation["score"].idxmin())
     picks = sorted(set(range(0, len(validation), args.every)) | {best, len(validation) - 1})
     print("| step | hours | score | KS | " + " | ".join(f"W1/σ {LABELS[m]}" for m in METRICS)

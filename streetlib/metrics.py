@@ -85,6 +85,9 @@ PAPER_METRICS: tuple[str, ...] = (
     "metric_reach_m",
 )
 
+#: the paper's short names for them (t_ci, t_id, g_sl, g_tc, g_mr), for tables and legends
+PAPER_SYMBOLS: dict[str, str] = dict(zip(PAPER_METRICS, ("t_ci", "t_id", "g_sl", "g_tc", "g_mr"), strict=True))
+
 #: the statistics of :func:`layout_extras` that describe quality beyond the paper
 EXTRA_METRICS: tuple[str, ...] = (
     "dead_end_share",

@@ -588,3 +588,46 @@ def draw_graph(ax, G, *, landuse=None, transform=None, by_component: bool = Fals
     ax.set_yticks([])
     if landuse is None or transform is None:
         ax.autoscale_view()
+
+
+def plot_learning_curve(validation, losses, *, chosen_step: int | None = None, title: str = ""):
+    """A cGAN run's learning curve: validation score and KS (left), W1/σ of each of the paper's
+    five statistics (middle), both losses smoothed and the median largest-piece share (right),
+    against the step.
+
+    Parameters
+    ----------
+    validation : DataFrame of ``RUN/cgan/validation.csv`` (``streetlib.train.read_losses``)
+    losses : DataFrame of ``RUN/cgan/losses.csv``
+    chosen_step : the step of the checkpoint that was kept (shipped), marked beside the best score
+    """
+    import matplotlib.pyplot as plt
+
+    from streetlib.metrics import PAPER_METRICS, PAPER_SYMBOLS
+
+    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(14, 3.8))
+    left.plot(validation["step"], validation["score"], "k-o", ms=3, label="score (mean W1/σ)")
+    left.plot(validation["step"], validation["ks"], "-s", color="tab:gray", ms=3, label="mean KS")
+    best = validation.loc[validation["score"].idxmin()]
+    left.axvline(best["step"], color="tab:red", lw=0.8, ls="--", label=f"best: step {int(best['step'])}")
+    if chosen_step is not None and chosen_step != int(best["step"]):
+        left.axvline(chosen_step, color="tab:blue", lw=0.8, ls=":", label=f"shipped: step {chosen_step}")
+    left.set_xlabel("step")
+    left.set_title("validation score (lower is closer)", fontsize=9)
+    left.legend(fontsize=7)
+    for metric in PAPER_METRICS:
+        middle.plot(validation["step"], validation[f"w1_{metric}"], "-o", ms=2, label=PAPER_SYMBOLS[metric])
+    middle.set_xlabel("step")
+    middle.set_title("W1/σ per metric", fontsize=9)
+    middle.legend(fontsize=7, ncol=2)
+    window = max(1, len(losses) // 100)
+    for column in ("loss_d", "loss_g"):
+        right.plot(losses["step"], losses[column].rolling(window, min_periods=1).mean(), label=column)
+    right.plot(validation["step"], validation["largest_piece_median"], "k--", lw=1, label="largest piece (median share)")
+    right.set_xlabel("step")
+    right.set_title("losses (smoothed) and connectedness", fontsize=9)
+    right.legend(fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig

@@ -172,6 +172,13 @@ def test_validation_during_training_keeps_the_best_and_changes_nothing_else(data
     assert best["step"] in (3, 6) and best["extra"]["validation"]["score"] == pytest.approx(table["score"].min(), rel=1e-5)
     assert load_synthesizer(gan.directory / "best.pt").sample(
         torch.zeros(validated.encoding.channels, 32, 32), n=1).shape == (1, 32, 32)
+    # the learning curve is drawn from these tables, the best and the kept step marked
+    from streetlib.plot import plot_learning_curve
+
+    kept = 3 if best["step"] == 6 else 6
+    fig = plot_learning_curve(table, read_losses(gan.directory), chosen_step=kept)
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert f"best: step {best['step']}" in legend and f"shipped: step {kept}" in legend
 
 
 def test_synthesis_uses_the_moving_average_of_g_when_trained_with_one(data, tmp_path):
@@ -282,6 +289,19 @@ def test_export_keeps_what_sampling_needs_in_half_precision(trained, tmp_path, m
     torch.testing.assert_close(half.generate(cond, n=2, seed=1), full.generate(cond, n=2, seed=1), rtol=0, atol=2e-2)
     with pytest.raises(StreetlibError, match="no shipped model named 'nope'"):
         load_synthesizer("nope")
+
+
+def test_export_of_a_snapshot_keeps_its_validation_row(trained, tmp_path):
+    import shutil
+
+    _, _, gan = trained
+    run = tmp_path / "run" / "cgan"
+    (run / "snapshots").mkdir(parents=True)
+    snapshot = run / "snapshots" / "step_000040.pt"
+    shutil.copy(gan.last, snapshot)
+    (run / "validation.csv").write_text("step,seconds,score,explained_share\n20,1.0,0.9,\n40,2.0,0.5,0.96\n")
+    shipped = torch.load(export_model(snapshot, tmp_path / "tiny.pt"), weights_only=True)
+    assert shipped["extra"]["validation"] == {"step": 40.0, "seconds": 2.0, "score": 0.5, "explained_share": 0.96}
 
 
 @pytest.mark.parametrize("optimizer", [False, True])

@@ -156,6 +156,21 @@ def freeze(module: nn.Module) -> nn.Module:
     return module
 
 
+def _validation_row(checkpoint: str | Path, step: int) -> dict[str, float]:
+    """The row of the run's ``validation.csv`` at ``step``, for a snapshot (which keeps no scores
+    itself: training validates and snapshots at the same steps); ``{}`` where there is none."""
+    import csv
+
+    for directory in (Path(checkpoint).parent, Path(checkpoint).parent.parent):
+        table = directory / "validation.csv"
+        if table.is_file():
+            with table.open(newline="") as f:
+                for row in csv.DictReader(f):
+                    if int(float(row["step"])) == step:
+                        return {k: float(v) for k, v in row.items() if v not in ("", None)}
+    return {}
+
+
 def _half(state: Mapping[str, Any]) -> dict[str, Any]:
     """A state dict with its floating-point tensors in fp16 (integers, e.g. BatchNorm counters, kept)."""
     return {k: v.half() if isinstance(v, torch.Tensor) and v.is_floating_point() else v for k, v in state.items()}
@@ -218,7 +233,7 @@ def export_model(
         "source_step": int(payload["step"]),
         "seconds": float(payload["extra"].get("seconds", 0.0)),
         "weights": "moving average of G" if "generator_ema" in models else "last G",
-        "validation": dict(payload["extra"].get("validation", {})),
+        "validation": dict(payload["extra"].get("validation", {})) or _validation_row(checkpoint, int(payload["step"])),
         "profile_sha256": hashlib.sha256(yaml.safe_dump(profile_to_dict(profile), sort_keys=True).encode()).hexdigest(),
         "torch": str(torch.__version__),
         "exported_on": platform.platform(),
