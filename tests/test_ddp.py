@@ -24,7 +24,8 @@ def test_two_process_cgan_stays_in_sync(tmp_path):
     command = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2",
                "-m", "streetlib.cli", "train", "cgan", "--profile", str(config), "--quiet"]
     proc = subprocess.run(command, env=env, capture_output=True, text=True, timeout=240)
-    assert proc.returncode == 0, proc.stderr[-2000:]
+    # the failing rank's own error comes first; torchrun's summary of it last
+    assert proc.returncode == 0, proc.stderr if len(proc.stderr) < 8000 else proc.stderr[:4000] + "\n...\n" + proc.stderr[-4000:]
     report = json.loads((tmp_path / "run" / "cgan" / "ddp_sync.json").read_text())
     assert report["world_size"] == 2
     assert report["in_sync"], report
