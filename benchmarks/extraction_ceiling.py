@@ -25,7 +25,7 @@ import sys
 from collections import Counter
 
 import numpy as np
-from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles, held_once_share, merged_centroids
+from extraction_roundtrip import benchmark_tiles, held_once_share, merged_centroids
 from scipy.spatial import cKDTree
 
 from streetlib.fidelity import match_points, node_xy, point_scores
@@ -74,14 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--merge-m", type=float, default=15.0, help="merge true intersections closer than this")
     parser.add_argument("--max-per-city", type=int, default=6)
     args = parser.parse_args(argv)
-    tiles = []
-    for area, path, px in SAMPLE_AREAS:
-        tiles += area_tiles(area, path, px, max_tiles=4, min_length_km=3.0)
-    if SHARED.is_dir():
-        for area, rel in SHARED_AREAS[: 3 if args.quick else None]:
-            if (SHARED / rel).is_file():
-                tiles += area_tiles(area, str(SHARED / rel), 512, max_tiles=2 if args.quick else args.max_per_city,
-                                    min_length_km=20.0)
+    tiles = benchmark_tiles(args.quick, args.max_per_city)
     rows, reasons = [], Counter()
     for tile in tiles:
         reasons += missed_reasons(tile)

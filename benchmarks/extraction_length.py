@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extraction_roundtrip import SAMPLE_AREAS, SHARED, SHARED_AREAS, area_tiles, held_once_scores  # noqa: E402
+from extraction_roundtrip import benchmark_tiles, held_once_scores  # noqa: E402
 
 from streetlib.extract import extract_graph  # noqa: E402
 from streetlib.fidelity import node_scores  # noqa: E402
@@ -51,14 +51,7 @@ def main(argv=None) -> int:
     parser.add_argument("--variants", nargs="*", default=list(VARIANTS), choices=list(VARIANTS))
     args = parser.parse_args(argv)
 
-    tiles = []
-    for area, path, px in SAMPLE_AREAS:
-        tiles += area_tiles(area, path, px, max_tiles=4, min_length_km=3.0)
-    if SHARED.is_dir():
-        for area, rel in SHARED_AREAS[: 3 if args.quick else None]:
-            if (SHARED / rel).is_file():
-                tiles += area_tiles(area, str(SHARED / rel), 512, max_tiles=2 if args.quick else args.max_per_city,
-                                    min_length_km=20.0)
+    tiles = benchmark_tiles(args.quick, args.max_per_city)
     rows = []
     for tile in tiles:
         true_length = sum(float(d["length"]) for *_, d in tile.truth.edges(data=True))

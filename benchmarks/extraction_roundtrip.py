@@ -231,7 +231,10 @@ def best_ms(fn, tile, repeats: int) -> tuple[float, object]:
     return 1000 * min(times), out
 
 
-def run(quick: bool, repeats: int, out_csv: str | None, max_per_city: int) -> pd.DataFrame:
+def benchmark_tiles(quick: bool, max_per_city: int) -> list[TileData]:
+    """The extraction benchmarks' tiles: up to 4 of 256 px per sample area (>= 3 km of streets), and
+    up to ``max_per_city`` of 512 px (>= 20 km) per city of ``../shared/data`` where it is present;
+    ``quick``: three cities, two tiles each."""
     tiles: list[TileData] = []
     for area, path, px in SAMPLE_AREAS:
         tiles += area_tiles(area, path, px, max_tiles=4, min_length_km=3.0)
@@ -239,6 +242,11 @@ def run(quick: bool, repeats: int, out_csv: str | None, max_per_city: int) -> pd
         for area, rel in SHARED_AREAS[: 3 if quick else None]:
             if (SHARED / rel).is_file():
                 tiles += area_tiles(area, str(SHARED / rel), 512, max_tiles=2 if quick else max_per_city, min_length_km=20.0)
+    return tiles
+
+
+def run(quick: bool, repeats: int, out_csv: str | None, max_per_city: int) -> pd.DataFrame:
+    tiles = benchmark_tiles(quick, max_per_city)
     print(f"{len(tiles)} tiles from {len({t.area for t in tiles})} areas", file=sys.stderr)
     baseline_raw(np.zeros((16, 16), np.uint8))  # numba compiles sknw once, untimed
     rows = []

@@ -168,6 +168,10 @@ def test_validation_during_training_keeps_the_best_and_changes_nothing_else(data
     assert snapshots == ["step_000002.pt", "step_000004.pt", "step_000006.pt"]
     table = read_losses(gan.directory / "validation.csv")
     assert table["step"].tolist() == [3, 6] and table["score"].notna().all()
+    # a snapshot of a validated step keeps its scores, one of another step none
+    assert load_checkpoint(gan.directory / "snapshots" / "step_000006.pt")["extra"]["validation"]["score"] == \
+        pytest.approx(float(table.loc[table["step"] == 6, "score"].iloc[0]), rel=1e-5)
+    assert "validation" not in load_checkpoint(gan.directory / "snapshots" / "step_000004.pt")["extra"]
     best = load_checkpoint(gan.directory / "best.pt", kind="cgan")
     assert best["step"] in (3, 6) and best["extra"]["validation"]["score"] == pytest.approx(table["score"].min(), rel=1e-5)
     assert load_synthesizer(gan.directory / "best.pt").sample(

@@ -223,9 +223,13 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         save_figure(fig, out / "samples" / f"step_{state.step:06d}.png", dpi=80)
         plt.close(fig)
 
+    validated: dict[int, dict[str, float]] = {}  # the latest scores by step, for a snapshot of the same step
+
     def validate() -> None:
         nonlocal best_score
         scores = validation.run(encoder, sampled, device, state.step, state.seconds())
+        validated.clear()
+        validated[state.step] = scores
         if scores["score"] < best_score:
             best_score = scores["score"]
             now = payload_now()
@@ -234,7 +238,9 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
 
     def snapshot() -> None:
         now = payload_now()
-        save_checkpoint(out / "snapshots" / f"step_{state.step:06d}.pt", {**now, "optimizers": {}, "schedulers": {}})
+        extra = {**now["extra"], "validation": validated[state.step]} if state.step in validated else now["extra"]
+        save_checkpoint(out / "snapshots" / f"step_{state.step:06d}.pt",
+                        {**now, "optimizers": {}, "schedulers": {}, "extra": extra})
 
     generator.train()
     discriminator.train()

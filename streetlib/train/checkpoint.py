@@ -157,17 +157,16 @@ def freeze(module: nn.Module) -> nn.Module:
 
 
 def _validation_row(checkpoint: str | Path, step: int) -> dict[str, float]:
-    """The row of the run's ``validation.csv`` at ``step``, for a snapshot (which keeps no scores
-    itself: training validates and snapshots at the same steps); ``{}`` where there is none."""
-    import csv
+    """The row of the run's ``validation.csv`` at ``step``, for a snapshot written before snapshots
+    kept their scores; ``{}`` where there is none."""
+    from streetlib.train.loop import read_losses
 
     for directory in (Path(checkpoint).parent, Path(checkpoint).parent.parent):
-        table = directory / "validation.csv"
-        if table.is_file():
-            with table.open(newline="") as f:
-                for row in csv.DictReader(f):
-                    if int(float(row["step"])) == step:
-                        return {k: float(v) for k, v in row.items() if v not in ("", None)}
+        if (directory / "validation.csv").is_file():
+            table = read_losses(directory / "validation.csv")
+            rows = table[table["step"] == step]
+            if len(rows):
+                return {k: float(v) for k, v in rows.iloc[-1].items() if v == v}  # NaN: a column added later
     return {}
 
 
