@@ -44,6 +44,7 @@ from streetlib.train.loop import (
     LossLog,
     TrainResult,
     as_profile,
+    fast_forward,
     make_optimizer,
     precision,
     resolve_device,
@@ -105,8 +106,8 @@ def _train_autoencoder(profile, phase, data_dir, out, process, resume, progress)
         check_same_architecture(profile, payload, last)
         load_weights(model, payload["models"]["autoencoder"], path=last, name="autoencoder")
         opt.load_state_dict(payload["optimizers"]["autoencoder"])
-        sched.load_state_dict(payload["schedulers"]["autoencoder"])
         state.step, state.seconds0 = int(payload["step"]), float(payload["extra"]["seconds"])
+        fast_forward(sched, state.step)  # the profile's schedule, as in the cGAN phase
         best, best_step = float(payload["extra"]["best"]), int(payload["extra"]["best_step"])
         set_rng_state(payload["rng"])
     if process.rank > 0:

@@ -159,12 +159,10 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
             opt_d.load_state_dict(payload["optimizers"]["discriminator"])
         else:  # a resume state without Adam's moments (export_resume_state): they are rebuilt as training goes
             warnings.warn(f"{last} holds no optimizer state: Adam starts afresh from its weights", stacklevel=2)
-        if payload["schedulers"]:
-            sched_g.load_state_dict(payload["schedulers"]["generator"])
-            sched_d.load_state_dict(payload["schedulers"]["discriminator"])
-        else:  # a checkpoint kept without them (best.pt): the schedule is a function of the step
-            fast_forward(sched_g, int(payload["step"]))
-            fast_forward(sched_d, int(payload["step"]))
+        # the schedule is the profile's, put at the checkpoint's step: loading the saved scheduler would
+        # bring back its LinearDecay's old end, so a resume that changes steps or decay_from kept the old one
+        fast_forward(sched_g, int(payload["step"]))
+        fast_forward(sched_d, int(payload["step"]))
         state.step, state.seconds0 = int(payload["step"]), float(payload["extra"]["seconds"])
         best_score = float(payload["extra"].get("best_score", math.inf))
         set_rng_state(payload["rng"])

@@ -194,9 +194,11 @@ def make_optimizer(module: nn.Module, phase: Phase):
 def fast_forward(scheduler: torch.optim.lr_scheduler.LRScheduler, step: int) -> None:
     """Put a freshly made scheduler (and its optimizer's learning rates) where ``step`` steps would.
 
-    Steps it ``step`` times: some schedules (StepLR) update the rate from the last one, not in
-    closed form.
+    Steps it ``step`` times from the profile's rates: some schedules (StepLR) update the rate from
+    the last one, not in closed form, and a loaded optimizer state brings the rates it was saved with.
     """
+    for group, lr in zip(scheduler.optimizer.param_groups, scheduler.base_lrs):
+        group["lr"] = lr
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "scheduler.step() before optimizer.step()": nothing is being skipped here
         for _ in range(step - scheduler.last_epoch):
