@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -52,6 +53,9 @@ def test_check_detects_outputs_and_drift(tmp_path):
     assert any("outputs" in p for p in notebook.check_pairs(tmp_path))
     with open(tmp_path / "01_dataset.py", "a") as f:
         f.write("\n# %%\nprint('drift')\n")
+    # file times tick coarsely (a few ms): two writes in one tick have the same mtime, so make the .py newer
+    newer = (tmp_path / "01_dataset.ipynb").stat().st_mtime_ns + 1_000_000_000
+    os.utime(tmp_path / "01_dataset.py", ns=(newer, newer))
     assert any("differ" in p for p in notebook.check_pairs(tmp_path))
     # sync from the newer file (the .py) repairs both problems
     notebook.sync_pairs(tmp_path)
