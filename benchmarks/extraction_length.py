@@ -4,7 +4,9 @@ On the round-trip tiles (``benchmarks/extraction_roundtrip.py``: real OSM street
 5 m/px), each variant of ``streetlib.extract``'s default is scored against both truths: the raw
 one (total length error) and the held-once one (median absolute length error per tile,
 intersection F1 within 20 m). A step that loses length shows as a length error closer to 0 when
-it is switched off; the price of switching it off shows in the F1.
+it is switched off; the price of switching it off shows in the F1, and whether the length it
+loses is real shows in the shares of true length near an extracted street and of extracted length
+near a true one.
 
     .venv/bin/python benchmarks/extraction_length.py [--quick] [--variants default no-spurs ...]
 """
@@ -23,8 +25,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from extraction_roundtrip import benchmark_tiles, held_once_scores  # noqa: E402
 
 from streetlib.extract import extract_graph  # noqa: E402
-from streetlib.fidelity import node_scores  # noqa: E402
+from streetlib.fidelity import length_share_near, node_scores  # noqa: E402
 
+#: within a stroke's half-width and a bit: where the length a step adds is real (both shares rise) or not
+NEAR_M = 5.0
 VARIANTS = {
     "default": {},
     "no-spurs": {"min_spur_m": 0.0},
@@ -34,11 +38,14 @@ VARIANTS = {
     "no-smoothing": {"smooth_iterations": 0},
     "no-simplification": {"simplify_m": 0.0},
     "no-hole-or-speck-removal": {"min_hole_px": 0, "min_speck_px": 0},
+    "holes-under-2px": {"min_hole_px": 2},
+    "holes-under-8px": {"min_hole_px": 8},
+    "junction-merge-15m": {"junction_merge_m": 15.0},
+    "previous-default": {"min_hole_px": 8, "junction_merge_m": 15.0},
     "no-smoothing-simplify-1.5m": {"smooth_iterations": 0, "simplify_m": 1.5},
     "no-smoothing-simplify-3.5m": {"smooth_iterations": 0, "simplify_m": 3.5},
     "no-smoothing-no-simplification": {"smooth_iterations": 0, "simplify_m": 0.0},
     "junction-merge-20m": {"junction_merge_m": 20.0},
-    "junction-merge-25m": {"junction_merge_m": 25.0},
     "junction-shift-25m": {"junction_shift_m": 25.0},
     "spurs-25m": {"min_spur_m": 25.0},
 }
@@ -62,19 +69,22 @@ def main(argv=None) -> int:
             length = sum(float(d["length"]) for *_, d in G.edges(data=True))
             rows.append({"tile": tile.name, "variant": name, "length_true_m": true_length, "length_pred_m": length,
                          "f1_20m": node_scores(tile.truth, G, kind="intersection", radius_m=20.0)["f1"],
+                         "true_found": length_share_near(tile.truth, G, NEAR_M),
+                         "extracted_real": length_share_near(G, tile.truth, NEAR_M),
                          **held_once_scores(tile, G)})
     table = pd.DataFrame(rows)
     print(f"{len(tiles)} tiles\n")
     print("| variant | raw truth: length error | F1@20 m | held-once truth: median abs length error | F1@20 m | "
-          "length vs default |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: |")
+          f"length vs default | true length within {NEAR_M:g} m of extracted | extracted within {NEAR_M:g} m of true |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     default_length = table.loc[table["variant"] == "default", "length_pred_m"].sum()
     for name in args.variants:
         t = table[table["variant"] == name]
         raw = t["length_pred_m"].sum() / t["length_true_m"].sum() - 1
         print(f"| {name} | {100 * raw:+.1f} % | {t['f1_20m'].mean():.3f} | "
               f"{100 * np.abs(t['held_length_error']).median():.1f} % | {t['held_intersection_f1_20m'].mean():.3f} | "
-              f"{100 * (t['length_pred_m'].sum() / default_length - 1):+.2f} % |")
+              f"{100 * (t['length_pred_m'].sum() / default_length - 1):+.2f} % | {t['true_found'].mean():.3f} | "
+              f"{t['extracted_real'].mean():.3f} |")
     return 0
 
 

@@ -19,7 +19,9 @@ fail on real streets (measured in ``benchmarks/extraction_roundtrip.py``):
 
 * no dilation (``dilation_px=0``): on 3 px streets it fuses streets less than
   about 25 m apart and costs about 0.07 APLS on real tiles; holes smaller
-  than ``min_hole_px`` and specks are still removed;
+  than ``min_hole_px`` (1-3 px: pinholes where strokes cross at an angle,
+  which thin into loops with two false junctions) and specks are still
+  removed, while holes of 4 px and more are small real blocks, kept;
 * a one-pixel background frame before thinning (``pad_px=1``,
   ``pad_mode="zero"``): OpenCV's Zhang-Suen never thins the outermost rows
   and columns, which leaves forks wherever a street leaves the image; the
@@ -28,7 +30,9 @@ fail on real streets (measured in ``benchmarks/extraction_roundtrip.py``):
   scores the same on real tiles but loses streets that run along the border;
 * one junction per cluster of adjacent junction pixels, and consolidation of
   junctions joined by an edge shorter than ``junction_merge_m`` (the skeleton
-  splits a crossing into two T junctions a pixel or two apart); the paper's
+  splits a crossing into two T junctions a pixel or two apart; 18 m, a
+  stroke and a fifth, also takes the pairs exactly one stroke, 3 px, apart,
+  whose blobs touch); the paper's
   rules make a vertex of every junction pixel and, on real tiles, count 22 %
   more intersections than the true graph has (40 % more than the default);
 * pruning of dead-end spurs shorter than ``min_spur_m`` (thick junctions
@@ -114,14 +118,14 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
     "streetlib": dict(
         threshold=127,
         dilation_px=0,
-        min_hole_px=8,
+        min_hole_px=4,
         min_speck_px=16,
         iterations=1,
         pad_px=1,
         pad_mode="zero",
         snap_border_px=3,
         cluster_junctions=True,
-        junction_merge_m=15.0,
+        junction_merge_m=18.0,
         junction_shift_m=15.0,
         min_spur_m=15.0,
         smooth_iterations=1,

@@ -32,7 +32,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-__all__ = ["apls", "apls_half", "compare_graphs", "match_points", "node_scores", "node_xy", "point_scores", "raster_fidelity"]
+__all__ = ["apls", "apls_half", "compare_graphs", "length_share_near", "match_points", "node_scores", "node_xy", "point_scores", "raster_fidelity"]
 
 
 # --------------------------------------------------------------------------- APLS
@@ -321,6 +321,15 @@ def _share_near(lines: np.ndarray, others: np.ndarray, distance_m: float, step_m
     return float((hit * (lengths / counts)[line]).sum() / total)
 
 
+def length_share_near(G: nx.Graph, other: nx.Graph, distance_m: float) -> float:
+    """Share of the street length of ``G`` that lies within ``distance_m`` (metres) of a street of ``other``.
+
+    With ``G`` the truth it is how much of the true network an extraction found; with ``G`` the
+    extraction, how much of it is real. NaN for a graph without length, 0.0 against an empty one.
+    """
+    return _share_near(_lines(G), _lines(other), distance_m)
+
+
 def compare_graphs(
     G_true: nx.Graph,
     G_pred: nx.Graph,
@@ -364,9 +373,8 @@ def compare_graphs(
     out["length_true_m"], out["length_pred_m"] = length_true, length_pred
     # where the length goes: true streets with an extracted one near them, and vice versa
     near = max(radii_m[0], 0.0) if radii_m else 10.0
-    lines_true, lines_pred = _lines(G_true), _lines(G_pred)
-    out["length_recall"] = _share_near(lines_true, lines_pred, near)
-    out["length_precision"] = _share_near(lines_pred, lines_true, near)
+    out["length_recall"] = length_share_near(G_true, G_pred, near)
+    out["length_precision"] = length_share_near(G_pred, G_true, near)
     out["length_error"] = (length_pred - length_true) / length_true if length_true else (0.0 if length_pred == 0 else math.inf)
     return out
 

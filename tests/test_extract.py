@@ -226,6 +226,21 @@ def test_clean_fills_small_holes_and_drops_specks():
     assert clean(mask, dilation_px=0, min_hole_px=0, min_speck_px=0).sum() == mask.sum()
 
 
+
+@pytest.mark.parametrize("side_px, loops", [(4, 0), (5, 1)])
+def test_a_small_real_block_stays_a_loop_and_a_pinhole_does_not(side_px, loops):
+    # a square block of 3 px streets with a street to the border: 20 m a side leaves a 1 px pinhole
+    # (filled: strokes crossing at an angle leave such holes), 25 m a 4 px hole (a real block, kept)
+    centre = np.zeros((40, 40), np.uint8)
+    centre[10, 10:11 + side_px] = centre[10 + side_px, 10:11 + side_px] = 1
+    centre[10:11 + side_px, 10] = centre[10:11 + side_px, 10 + side_px] = 1
+    centre[10 + side_px // 2, 10 + side_px:] = 1
+    image = cv2.dilate(centre, np.ones((3, 3), np.uint8)) * 255
+    G = extract_graph(image)
+    assert len(nx.cycle_basis(G)) == loops
+    assert sorted(d for _, d in G.degree()) == ([1, 3] if loops else [1, 1])
+
+
 # --------------------------------------------------------------------------- bad input
 
 
