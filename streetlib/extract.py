@@ -58,6 +58,7 @@ runs per pixel; the few loops run per junction or per edge.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Mapping
 from types import MappingProxyType
@@ -268,25 +269,47 @@ def clean(
     if dilation_px > 0 and image.size:
         image = cv2.dilate(image, np.ones((3, 3), np.uint8), iterations=int(dilation_px))
     if min_hole_px > 0 and image.size:
-        image |= _small_interior_components(1 - image, min_hole_px, connectivity=4)
+        image |= _small_holes(image, min_hole_px)
     if min_speck_px > 0 and image.size:
         image &= 1 - _small_interior_components(image, min_speck_px, connectivity=8)
     return image.astype(bool)
 
 
-def _small_interior_components(image01: np.ndarray, min_px: int, *, connectivity: int) -> np.ndarray:
-    # 0/1 image of the components of ``image01`` smaller than ``min_px``
-    # pixels that do not touch the border. Background is 4-connected: with
-    # 8, holes that touch at a corner count as one and stay open.
+_SQUARE3 = np.ones((3, 3), np.uint8)
+_CROSS3 = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+
+
+def _small_holes(street01: np.ndarray, min_px: int) -> np.ndarray:
+    # 0/1 image of the background components (4-connected) under ``min_px`` pixels that do not
+    # touch the border. One under 9 px holds no 3 x 3 square of background, so a 3 x 3 closing
+    # fills all of it: only what the closing fills is labelled (a few pixels, not the whole
+    # background), less the parts that touch the rest of the background.
+    background = 1 - street01
+    if min_px > 9:
+        return _small_interior_components(background, min_px, connectivity=4)
+    filled = cv2.morphologyEx(street01, cv2.MORPH_CLOSE, _SQUARE3) & background
+    leaks = cv2.dilate(background - filled, _CROSS3) & filled
+    return _small_interior_components(filled, min_px, connectivity=4, exclude=leaks)
+
+
+def _small_interior_components(
+    image01: np.ndarray, min_px: int, *, connectivity: int, exclude: np.ndarray | None = None
+) -> np.ndarray:
+    # 0/1 image of the components of ``image01`` smaller than ``min_px`` pixels that touch neither
+    # the border nor a pixel of ``exclude``. Background is 4-connected: with 8, holes that touch at
+    # a corner count as one and stay open.
     n, labels = cv2.connectedComponents(image01, connectivity=connectivity, ltype=cv2.CV_32S)
-    area = np.bincount(labels.ravel(), minlength=n)
-    small = area < min_px
+    inside = image01.astype(bool)
+    label = labels[inside]
+    small = np.bincount(label, minlength=n) < min_px
     small[0] = False  # label 0 is the other class
-    border = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
-    small[border] = False
-    if not small.any():
-        return np.zeros_like(image01)
-    return np.take(small.astype(np.uint8), labels)
+    small[np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])] = False
+    if exclude is not None:
+        small[labels[exclude.astype(bool)]] = False
+    out = np.zeros_like(image01)
+    if small.any():
+        out[inside] = small[label]
+    return out
 
 
 # --------------------------------------------------------------------------- 3. skeletonize
@@ -534,9 +557,9 @@ class StreetEdges:
         n = len(self.node_rc)
         return np.bincount(self.u, minlength=n) + np.bincount(self.v, minlength=n)
 
-    @property
+    @functools.cached_property
     def length_px(self) -> np.ndarray:
-        """(m,) float: path length of every edge, in pixels."""
+        """(m,) float: path length of every edge, in pixels (computed once: the arrays are never changed in place)."""
         if len(self.u) == 0:
             return np.zeros(0)
         step = np.hypot(*np.diff(self.coords, axis=0).T)
@@ -1054,12 +1077,11 @@ def _split_parallel(edges: StreetEdges) -> StreetEdges:
 
 def _smooth(edges: StreetEdges, iterations: int) -> StreetEdges:
     coords = edges.coords.copy()
-    interior = np.ones(len(coords), bool)
-    interior[edges.ptr[:-1]] = False
-    interior[edges.ptr[1:] - 1] = False
-    at = np.flatnonzero(interior)  # neighbours at -1 and +1 are on the same edge
+    ends = np.concatenate([edges.ptr[:-1], edges.ptr[1:] - 1])  # fixed; every other point's neighbours are on its edge
     for _ in range(iterations):
-        coords[at] = (coords[at - 1] + 2 * coords[at] + coords[at + 1]) / 4
+        fixed = coords[ends]
+        coords[1:-1] = (coords[:-2] + 2 * coords[1:-1] + coords[2:]) / 4
+        coords[ends] = fixed
     return dataclasses.replace(edges, coords=coords)
 
 

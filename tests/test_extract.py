@@ -241,6 +241,25 @@ def test_a_small_real_block_stays_a_loop_and_a_pinhole_does_not(side_px, loops):
     assert sorted(d for _, d in G.degree()) == ([1, 3] if loops else [1, 1])
 
 
+
+def test_hole_filling_finds_exactly_the_small_enclosed_background_components():
+    # the fast path labels only what a 3 x 3 closing fills; it must agree with labelling all background
+    from scipy import ndimage
+
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        streets = rng.random((int(rng.integers(5, 50)), int(rng.integers(5, 50)))) < rng.uniform(0.3, 0.9)
+        labels, n = ndimage.label(~streets)  # 4-connected background
+        area = np.bincount(labels.ravel(), minlength=n + 1)
+        on_border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+        for min_hole_px in (2, 4, 9, 16):
+            small = area < min_hole_px
+            small[0] = False
+            small[on_border] = False
+            expected = streets | small[labels]
+            assert np.array_equal(clean(streets, dilation_px=0, min_hole_px=min_hole_px, min_speck_px=0), expected)
+
+
 # --------------------------------------------------------------------------- bad input
 
 
