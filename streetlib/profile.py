@@ -287,6 +287,13 @@ def profile_from_dict(data: dict[str, Any], *, where: str) -> Profile:
 
 
 def architecture(profile: Profile) -> dict[str, Any]:
-    """The part of a profile that decides tensor shapes (compared on resume and load)."""
+    """The part of a profile that decides tensor shapes and what the input bands mean (compared on resume).
+
+    Which land counts as unknown (``encoding.unmapped_below``, ``unmapped_window_px``) is left out:
+    it changes no band, only which pixels are all zero in the land-use bands, and a trained model
+    can be taught it by resuming (benchmarks/profiles/world_unknown_finetune.yaml).
+    """
     data = profile_to_dict(profile)
-    return {key: data[key] for key in ("tile_size_px", "encoding", "autoencoder", "generator", "discriminator")}
+    out = {key: data[key] for key in ("tile_size_px", "encoding", "autoencoder", "generator", "discriminator")}
+    out["encoding"] = {k: v for k, v in out["encoding"].items() if k not in ("unmapped_below", "unmapped_window_px")}
+    return out

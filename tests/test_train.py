@@ -232,6 +232,13 @@ def test_bad_checkpoints_fail_with_one_line(trained, tmp_path):
     with pytest.raises(StreetlibError, match="different architecture .*generator.width") as info:
         train_cgan(other, resume=True, progress=False)
     assert "\n" not in str(info.value)
+    # which land counts as unknown changes no band: a model may be taught it by resuming
+    from streetlib.profile import architecture
+
+    onehot = dataclasses.replace(profile.encoding, landuse="onehot")
+    assert architecture(profile.replace(encoding=dataclasses.replace(onehot, unmapped_below=0.3))) == \
+        architecture(profile.replace(encoding=onehot))
+    assert architecture(profile.replace(encoding=onehot)) != architecture(profile)
 
 
 def test_a_state_dict_of_another_architecture_fails_clearly(trained):
