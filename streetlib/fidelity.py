@@ -326,6 +326,18 @@ def length_share_near(G: nx.Graph, other: nx.Graph, distance_m: float) -> float:
 
     With ``G`` the truth it is how much of the true network an extraction found; with ``G`` the
     extraction, how much of it is real. NaN for a graph without length, 0.0 against an empty one.
+
+    Examples
+    --------
+    A 100 m street against one that covers its first 60 m (a 2 m offset is within 5 m):
+
+    >>> import networkx as nx, shapely
+    >>> from streetlib.graph import add_street
+    >>> true, found = nx.Graph(), nx.Graph()
+    >>> add_street(true, 0, 1, shapely.LineString([(0, 0), (100, 0)]))
+    >>> add_street(found, 0, 1, shapely.LineString([(0, 2), (60, 2)]))
+    >>> round(length_share_near(true, found, 5.0), 2), length_share_near(found, true, 5.0)
+    (0.64, 1.0)
     """
     return _share_near(_lines(G), _lines(other), distance_m)
 
