@@ -38,6 +38,8 @@ from streetlib.fidelity import raster_fidelity  # noqa: E402
 
 METHODS = {
     "streetlib (default)": lambda r, t: extract_graph(r, transform=t.transform, crs=t.crs),
+    # how much of a model's street pixels are specks the default drops by design
+    "streetlib, specks kept (min_speck_px=0)": lambda r, t: extract_graph(r, transform=t.transform, crs=t.crs, min_speck_px=0),
     'paper (method="paper")': lambda r, t: extract_graph(r, transform=t.transform, crs=t.crs, method="paper"),
     "skimage + sknw": lambda r, t: baseline_graph(baseline_raw(r), t.transform, t.crs),
 }
