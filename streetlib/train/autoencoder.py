@@ -21,7 +21,6 @@ from typing import Any
 
 import numpy as np
 import torch
-import torch.distributed as dist
 import torch.nn.functional as F
 
 from streetlib.nn import define_autoencoder
@@ -38,7 +37,7 @@ from streetlib.train.checkpoint import (
     set_rng_state,
 )
 from streetlib.train.data import heldout_batch, make_loader
-from streetlib.train.distributed import cpu_threads, init_process, sync_report, wrap
+from streetlib.train.distributed import cpu_threads, process_group, sync_report, wrap
 from streetlib.train.loop import (
     LoopState,
     LossLog,
@@ -81,13 +80,8 @@ def train_autoencoder(
     """
     profile, data_dir, run_dir = resolve_run(as_profile(config), data, run, device, steps, AUTOENCODER)
     phase = profile.train_autoencoder
-    process = init_process(profile.device)
-    try:
-        with cpu_threads(profile, process):
-            return _train_autoencoder(profile, phase, data_dir, run_dir / AUTOENCODER, process, resume, progress)
-    finally:
-        if process.started_group:
-            dist.destroy_process_group()
+    with process_group(profile.device) as process, cpu_threads(profile, process):
+        return _train_autoencoder(profile, phase, data_dir, run_dir / AUTOENCODER, process, resume, progress)
 
 
 def _train_autoencoder(profile, phase, data_dir, out, process, resume, progress) -> TrainResult:

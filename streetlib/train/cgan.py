@@ -25,7 +25,6 @@ from typing import Any
 
 import numpy as np
 import torch
-import torch.distributed as dist
 from torch import nn
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
@@ -50,7 +49,7 @@ from streetlib.train.checkpoint import (
     set_rng_state,
 )
 from streetlib.train.data import heldout_batch, make_loader
-from streetlib.train.distributed import cpu_threads, init_process, sync_report, unwrap, wrap
+from streetlib.train.distributed import cpu_threads, process_group, sync_report, unwrap, wrap
 from streetlib.train.loop import (
     LoopState,
     LossLog,
@@ -104,14 +103,9 @@ def train_cgan(
     TrainResult; ``last`` is the self-contained checkpoint :func:`streetlib.synthesize.synthesize` reads.
     """
     profile, data_dir, run_dir = resolve_run(as_profile(config), data, run, device, steps, CGAN)
-    process = init_process(profile.device)
-    try:
-        with cpu_threads(profile, process):
-            return _train_cgan(profile, profile.train_cgan, data_dir, run_dir, process, resume, progress, autoencoder,
-                               discriminator, generator_loss)
-    finally:
-        if process.started_group:
-            dist.destroy_process_group()
+    with process_group(profile.device) as process, cpu_threads(profile, process):
+        return _train_cgan(profile, profile.train_cgan, data_dir, run_dir, process, resume, progress, autoencoder,
+                           discriminator, generator_loss)
 
 
 def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, autoencoder, define_d,

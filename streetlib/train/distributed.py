@@ -52,6 +52,25 @@ def init_process(device_name: str) -> Process:
 
 
 @contextmanager
+def process_group(device_name: str) -> Iterator[Process]:
+    """:func:`init_process` for the length of a training call; the group it started is left after it.
+
+    On a normal end every rank first waits for the others at a barrier: a rank that tore its gloo
+    group down while the other still had work in flight was seen to abort ("terminate called
+    without an active exception", now and then in ``tests/test_ddp.py`` under load). After an error
+    there is no barrier, so a failing rank cannot hang the others.
+    """
+    process = init_process(device_name)
+    try:
+        yield process
+        if process.started_group:
+            dist.barrier()
+    finally:
+        if process.started_group:
+            dist.destroy_process_group()
+
+
+@contextmanager
 def cpu_threads(profile: Profile, process: Process) -> Iterator[None]:
     """Set torch's CPU threads for one training call (``Profile.threads``), then restore them."""
     previous = torch.get_num_threads()
