@@ -372,20 +372,20 @@ def test_a_topology_term_can_join_the_generator_loss(data, tmp_path):
     assert losses["cldice"].between(0, 1).all() and len(losses) == 4
 
 
-def test_a_resume_with_a_longer_schedule_follows_the_profile(trained, tmp_path):
+def test_a_resume_with_a_changed_schedule_follows_the_profile(trained, tmp_path):
     # the run's own last.pt holds a scheduler whose decay ends at step 30; the profile now ends it at 28
     from streetlib.profile import Optim
     from streetlib.train.loop import LinearDecay
 
     profile, _, gan = trained
-    run = tmp_path / "longer"
+    run = tmp_path / "changed"
     (run / "cgan").mkdir(parents=True)
     payload = load_checkpoint(gan.last)
     old = torch.optim.lr_scheduler.LambdaLR(torch.optim.Adam([torch.zeros(1)], lr=2e-4), LinearDecay(20, 30))
     payload.update(step=24, schedulers={"generator": old.state_dict(), "discriminator": old.state_dict()})
     torch.save(payload, run / "cgan" / "last.pt")
     linear = Optim(schedule="linear", decay_from=20)
-    longer = profile.replace(run=str(run), train_cgan=dataclasses.replace(profile.train_cgan, steps=28, optim=linear))
-    result = train_cgan(longer, resume=True, progress=False)
+    changed = profile.replace(run=str(run), train_cgan=dataclasses.replace(profile.train_cgan, steps=28, optim=linear))
+    result = train_cgan(changed, resume=True, progress=False)
     lrs = read_losses(result.losses)["lr"].tolist()
     assert lrs == pytest.approx([2e-4 * (28 - s) / 8 for s in range(24, 28)], rel=1e-5)
