@@ -119,7 +119,7 @@ def _train_autoencoder(profile, phase, data_dir, out, process, resume, progress)
         return {
             "format": CHECKPOINT_FORMAT, "kind": AUTOENCODER, "step": state.step, "config": profile_to_dict(profile),
             "models": {"autoencoder": model.state_dict()},
-            "optimizers": {"autoencoder": opt.state_dict()}, "schedulers": {"autoencoder": sched.state_dict()},
+            "optimizers": {"autoencoder": opt.state_dict()},
             "rng": rng_state(), "world_size": process.world,
             "extra": {"best": best, "best_step": best_step, "seconds": state.seconds()},
         }

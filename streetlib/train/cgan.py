@@ -186,7 +186,6 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
             "format": CHECKPOINT_FORMAT, "kind": CGAN, "step": state.step, "config": profile_to_dict(profile),
             "models": models,
             "optimizers": {"generator": opt_g.state_dict(), "discriminator": opt_d.state_dict()},
-            "schedulers": {"generator": sched_g.state_dict(), "discriminator": sched_d.state_dict()},
             "rng": rng_state(), "world_size": process.world, "extra": extra,
         }
 
@@ -215,24 +214,20 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         save_figure(fig, out / "samples" / f"step_{state.step:06d}.png", dpi=80)
         plt.close(fig)
 
-    validated: dict[int, dict[str, float]] = {}  # the latest scores by step, for a snapshot of the same step
+    validated_step, validated_scores = -1, {}  # the latest validation, for a snapshot of the same step
 
     def validate() -> None:
-        nonlocal best_score
-        scores = validation.run(encoder, sampled, device, state.step, state.seconds())
-        validated.clear()
-        validated[state.step] = scores
-        if scores["score"] < best_score:
-            best_score = scores["score"]
+        nonlocal best_score, validated_step, validated_scores
+        validated_step, validated_scores = state.step, validation.run(encoder, sampled, device, state.step, state.seconds())
+        if validated_scores["score"] < best_score:
+            best_score = validated_scores["score"]
             now = payload_now()
-            save_checkpoint(out / "best.pt", {**now, "optimizers": {}, "schedulers": {},
-                                              "extra": {**now["extra"], "validation": scores}})
+            save_checkpoint(out / "best.pt", {**now, "optimizers": {}, "extra": {**now["extra"], "validation": validated_scores}})
 
     def snapshot() -> None:
         now = payload_now()
-        extra = {**now["extra"], "validation": validated[state.step]} if state.step in validated else now["extra"]
-        save_checkpoint(out / "snapshots" / f"step_{state.step:06d}.pt",
-                        {**now, "optimizers": {}, "schedulers": {}, "extra": extra})
+        extra = {**now["extra"], "validation": validated_scores} if validated_step == state.step else now["extra"]
+        save_checkpoint(out / "snapshots" / f"step_{state.step:06d}.pt", {**now, "optimizers": {}, "extra": extra})
 
     generator.train()
     discriminator.train()

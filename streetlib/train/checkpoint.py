@@ -8,7 +8,9 @@ A checkpoint is a dict saved with ``torch.save``::
     config      the resolved profile (streetlib.profile.profile_to_dict)
     models      name -> state dict ("autoencoder"; or "encoder", "generator",
                 "discriminator" and, with a moving average, "generator_ema")
-    optimizers, schedulers   name -> state dict (training checkpoints only)
+    optimizers  name -> state dict (training checkpoints only; the learning-rate schedule is not
+                saved: on resume the profile's schedule is fast-forwarded to ``step``, and a
+                ``schedulers`` entry of an older checkpoint is ignored)
     rng         torch / numpy / python RNG states (training checkpoints only)
     world_size  processes that trained it
     extra       seconds, best held-out scores, moving-average updates, ...
@@ -178,8 +180,8 @@ def _half(state: Mapping[str, Any]) -> dict[str, Any]:
 def export_resume_state(checkpoint: str | Path, out: str | Path, *, optimizer: bool = False) -> Path:
     """What a later session needs to continue a cGAN run, small enough to commit.
 
-    Every network of ``checkpoint`` (a training ``last.pt``) in fp16, the step, schedulers, RNG
-    states and extras; Adam's moments only with ``optimizer`` (in fp16). Copied to
+    Every network of ``checkpoint`` (a training ``last.pt``) in fp16, the step, RNG states and
+    extras; Adam's moments only with ``optimizer`` (in fp16). Copied to
     ``RUN/cgan/last.pt``, it resumes with ``train_cgan(..., resume=True)``; without optimizer
     state Adam starts afresh from the weights (docs/model.md measures what that costs).
     """
