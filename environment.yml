@@ -9,6 +9,7 @@ dependencies:
   - pip:
       - numpy==2.4.6
       - scipy==1.17.1
+      - numba==0.68.1
       - torch==2.13.0
       - matplotlib==3.11.2
       - scikit-image==0.26.0

@@ -51,8 +51,9 @@ attributes ``x``, ``y`` (CRS units; pixel centres), edge attributes ``length``
 second street between the same two nodes is split at its middle by a degree-2
 node (a second loop at one node in three), because a simple graph holds one.
 
-Everything is vectorised (numpy, scipy.sparse.csgraph, OpenCV): no Python loop
-runs per pixel; the few loops run per junction or per edge.
+Everything is vectorised (numpy, scipy.sparse.csgraph, OpenCV) except the walk
+along the skeleton's chains of pixels, which is compiled with numba (as sknw's
+is); no Python loop runs per pixel, the few loops run per junction or per edge.
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ import numpy as np
 import shapely
 from rasterio.transform import Affine
 from scipy import sparse
-from scipy.sparse.csgraph import connected_components, depth_first_order
+from scipy.sparse.csgraph import connected_components
 
 from streetlib.errors import StreetlibError
 
@@ -481,16 +482,15 @@ def build_pixel_graph(skeleton: np.ndarray) -> PixelGraph:
     padded = np.zeros((rows + 2, width), np.uint8)  # a false ring: no bounds checks
     padded[1:-1, 1:-1] = sk
     flat = padded.ravel()
-    index = np.flatnonzero(flat)
+    index = np.flatnonzero(flat.view(bool))  # numpy finds non-zeros ~3x faster in a bool array
     n = index.size
     codes = cv2.filter2D(padded, cv2.CV_8U, _CODE_KERNEL, borderType=cv2.BORDER_CONSTANT).ravel()[index]
     lookup = np.full(flat.size, -1, dtype=np.int32)
     lookup[index] = np.arange(n, dtype=np.int32)
     # E, SE, S, SW (Zhang-Suen positions 2..5) name every adjacency exactly once
     forward = lookup[index[:, None] + (_NEIGHBOURS[2:6, 0] * width + _NEIGHBOURS[2:6, 1])]
-    keep = forward >= 0
-    src = np.broadcast_to(np.arange(n, dtype=np.int32)[:, None], forward.shape)
-    edges = np.stack([src[keep], forward[keep]], axis=1).astype(np.int64)
+    src, which = np.nonzero(forward >= 0)
+    edges = np.stack([src, forward[src, which]], axis=1)  # int64
     rc = np.stack(np.divmod(index, width), axis=1) - 1
     return PixelGraph(shape=(rows, cols), rc=rc, edges=edges, vertex=_VERTEX_TABLE[codes])
 
@@ -516,15 +516,16 @@ def remove_corner_triangles(pg: PixelGraph) -> PixelGraph:
     if len(pg.edges) == 0:
         return pg
     rows, cols = pg.shape
-    occupied = np.zeros((rows + 2, cols + 2), bool)
-    occupied[pg.rc[:, 0] + 1, pg.rc[:, 1] + 1] = True
-    a, b = pg.rc[pg.edges[:, 0]] + 1, pg.rc[pg.edges[:, 1]] + 1
-    diagonal = (a[:, 0] != b[:, 0]) & (a[:, 1] != b[:, 1])
-    # the two other pixels of the 2 x 2 block a diagonal spans
-    corner1 = occupied[a[:, 0], b[:, 1]]
-    corner2 = occupied[b[:, 0], a[:, 1]]
-    drop = diagonal & (corner1 | corner2)
-    return dataclasses.replace(pg, edges=pg.edges[~drop])
+    width = cols + 2
+    flat = (pg.rc[:, 0] + 1) * width + pg.rc[:, 1] + 1  # positions in a frame one pixel wider
+    occupied = np.zeros((rows + 2) * width, bool)
+    occupied[flat] = True
+    a, b = flat[pg.edges[:, 0]], flat[pg.edges[:, 1]]
+    dc = pg.rc[pg.edges[:, 1], 1] - pg.rc[pg.edges[:, 0], 1]
+    diagonal = (dc != 0) & (b - a != dc)  # neither the same row nor the same column
+    # the two other pixels of the 2 x 2 block a diagonal spans: a's row and b's column, and b's row and a's column
+    drop = diagonal & (occupied[a + dc] | occupied[b - dc])
+    return dataclasses.replace(pg, edges=pg.edges[np.flatnonzero(~drop)])  # row indices: faster than a mask
 
 
 # --------------------------------------------------------------------------- 6. merge
@@ -631,26 +632,67 @@ def merge_redundant_vertices(pg: PixelGraph, *, cluster_junctions: bool = False)
     return _trace(pg, node_of_pixel, node_rc)
 
 
-def _walk_chains(ce: np.ndarray, n_chain: int, seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    # Depth-first walk from a virtual root wired to ``seeds``: a chain entered
-    # at one end is listed whole, in order, before the walk returns to the
-    # root (its other end is then visited already). Returns the visiting
-    # order and where each chain starts in it.
-    root = n_chain
-    walk = sparse.csr_matrix(
-        (np.ones(len(ce) + len(seeds)), (_cat(ce[:, 0], np.full(len(seeds), root)), _cat(ce[:, 1], seeds))),
-        shape=(n_chain + 1, n_chain + 1),
-    )
-    order, predecessor = depth_first_order(walk, root, directed=False, return_predecessors=True)
-    order = order[1:]
-    return order, np.flatnonzero(predecessor[order] == root)
+def _walk_chains(ce: np.ndarray, n_chain: int, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # Lists every chain pixel once, chain by chain and in order along each: a walk starts at each
+    # end pixel (``ends`` ascending) not yet listed and goes on through unlisted neighbours, trying
+    # higher ids (ascending) before lower ones; then every pixel still unlisted (rings), ascending,
+    # starts one. ``ce``: (k, 2) pairs of adjacent chain pixels, at most two per pixel. Returns the
+    # listing order and where each chain starts in it.
+    return _compiled_chain_walk()(ce.astype(np.int64), int(n_chain), ends.astype(np.int64))
+
+
+@functools.cache
+def _compiled_chain_walk():
+    # Compiled with numba at first use (about a second, then cached on disk): scipy's
+    # depth_first_order does the same walk in 0.9 ms per 512 px tile, most of it converting and
+    # transposing the sparse matrix, a tenth of the whole extraction. Imported here, not at the top,
+    # because importing numba takes a third of a second.
+    import numba
+
+    return numba.njit(cache=True, nogil=True)(_chain_walk)
+
+
+def _chain_walk(ce, n_chain, ends):
+    up = np.full((n_chain, 2), -1, np.int64)  # each pixel's neighbours with higher ids, ascending
+    down = np.full((n_chain, 2), -1, np.int64)  # and with lower ids
+    for k in range(ce.shape[0]):
+        lo, hi = min(ce[k, 0], ce[k, 1]), max(ce[k, 0], ce[k, 1])
+        for table, at, other in ((up, lo, hi), (down, hi, lo)):
+            if table[at, 0] < 0:
+                table[at, 0] = other
+            elif other < table[at, 0]:
+                table[at, 1] = table[at, 0]
+                table[at, 0] = other
+            else:
+                table[at, 1] = other
+    listed = np.zeros(n_chain, np.bool_)
+    order = np.empty(n_chain, np.int64)
+    starts = np.empty(n_chain, np.int64)
+    n_listed = n_starts = 0
+    for seed in np.concatenate((ends, np.arange(n_chain))):
+        if listed[seed]:
+            continue
+        starts[n_starts] = n_listed
+        n_starts += 1
+        pixel = seed
+        while pixel >= 0:
+            listed[pixel] = True
+            order[n_listed] = pixel
+            n_listed += 1
+            following = -1
+            for q in (up[pixel, 0], up[pixel, 1], down[pixel, 0], down[pixel, 1]):
+                if q >= 0 and not listed[q]:
+                    following = q
+                    break
+            pixel = following
+    return order, starts[:n_starts]
 
 
 def _trace(pg: PixelGraph, node_of_pixel: np.ndarray, node_rc: np.ndarray) -> StreetEdges:
     # Every pixel that is not a node has exactly two neighbours, so the
-    # non-node pixels form paths and rings ("chains"). One depth-first walk
-    # from a virtual root wired to one end of every chain lists each chain's
-    # pixels contiguously and in order; no Python loop runs per pixel.
+    # non-node pixels form paths and rings ("chains"). One compiled walk
+    # (_walk_chains) lists each chain's pixels contiguously and in order; the
+    # rest is vectorised.
     e = pg.edges
     n = len(pg.rc)
     empty = StreetEdges(pg.shape, node_rc, np.zeros(0, int), np.zeros(0, int), np.zeros((0, 2)), np.zeros(1, int))
@@ -665,30 +707,18 @@ def _trace(pg: PixelGraph, node_of_pixel: np.ndarray, node_rc: np.ndarray) -> St
 
     # node-node adjacencies: a street with no pixel between its ends
     direct = (node_a >= 0) & (node_b >= 0) & (node_a != node_b)
-    pairs = np.unique(np.sort(np.stack([node_a[direct], node_b[direct]], 1), axis=1), axis=0).reshape(-1, 2)
+    lo, hi = np.minimum(node_a[direct], node_b[direct]), np.maximum(node_a[direct], node_b[direct])
+    n_nodes = len(node_rc)
+    pairs = np.stack(np.divmod(np.unique(lo * n_nodes + hi), n_nodes), axis=1)  # sorted; one key: faster than unique rows
     parts_u, parts_v = [pairs[:, 0]], [pairs[:, 1]]
     parts_coords = [np.stack([node_rc[pairs[:, 0]], node_rc[pairs[:, 1]]], axis=1).reshape(-1, 2)]
     parts_sizes = [np.full(len(pairs), 2)]
 
     if n_chain:
         inner = (cid[e[:, 0]] >= 0) & (cid[e[:, 1]] >= 0)
-        ce = cid[e[inner]]
+        ce = cid[e[np.flatnonzero(inner)]]  # row indices: faster than a mask
         chain_degree = np.bincount(ce.ravel(), minlength=n_chain)
         order, starts = _walk_chains(ce, n_chain, np.flatnonzero(chain_degree < 2))
-        visited = np.zeros(n_chain, bool)
-        visited[order] = True
-        if not visited.all():  # rings: chains without an end; seed one pixel of each
-            rest = np.flatnonzero(~visited)
-            local = np.full(n_chain, -1)
-            local[rest] = np.arange(rest.size)
-            re = local[ce[~visited[ce[:, 0]]]]
-            _, label = connected_components(
-                sparse.csr_matrix((np.ones(len(re)), (re[:, 0], re[:, 1])), shape=(rest.size, rest.size)), directed=False
-            )
-            seeds = rest[np.unique(label, return_index=True)[1]]
-            ring_order, ring_starts = _walk_chains(ce, n_chain, seeds)
-            starts = _cat(starts, ring_starts + order.size)
-            order = _cat(order, ring_order)
         stops = _cat(starts[1:], order.size)
 
         # the node(s) each chain end touches: at most two per chain pixel

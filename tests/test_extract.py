@@ -19,6 +19,7 @@ from streetlib.extract import (
     clean,
     extract_graph,
     extract_steps,
+    merge_redundant_vertices,
     remove_corner_triangles,
     skeletonize,
 )
@@ -214,6 +215,29 @@ def test_steps_are_separately_usable():
     steps = extract_steps(image, transform=TRANSFORM, method="paper")
     assert steps.skeleton.shape == image.shape
     assert len(steps.pixel_graph.vertex_graph().u) >= steps.graph.number_of_edges()
+
+
+def test_merged_paths_follow_the_skeleton_and_hold_every_pixel_once():
+    # the compiled chain walk: every skeleton pixel that is not a vertex lies on exactly one street,
+    # whose path steps from pixel to adjacent pixel; rings (no vertex on them) are loops
+    rng = np.random.default_rng(4)
+    rings = 0
+    for _ in range(40):
+        n = int(rng.integers(10, 90))
+        noise = cv2.GaussianBlur(rng.random((n, n)).astype(np.float32), (0, 0), float(rng.uniform(0.6, 3)))
+        pg = remove_corner_triangles(build_pixel_graph(skeletonize(noise > np.quantile(noise, rng.uniform(0.2, 0.9)))))
+        edges = merge_redundant_vertices(pg)
+        inner = []
+        for k in range(len(edges.u)):
+            path = edges.coords[edges.ptr[k]:edges.ptr[k + 1]]
+            assert np.abs(np.diff(path, axis=0)).max() <= 1
+            inner.append(path[1:-1])
+            rings += edges.u[k] == edges.v[k] and len(path) > 3
+        nodes = {tuple(rc) for rc in edges.node_rc.astype(int).tolist()}
+        listed = [tuple(rc) for rc in np.concatenate(inner).astype(int).tolist()]
+        expected = {tuple(rc) for rc in pg.rc[pg.degree > 0].tolist()} - nodes
+        assert len(listed) == len(set(listed)) and set(listed) - nodes == expected
+    assert rings > 0
 
 
 def test_clean_fills_small_holes_and_drops_specks():
