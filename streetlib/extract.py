@@ -146,6 +146,19 @@ def _cat(*parts) -> np.ndarray:
     return np.concatenate([np.atleast_1d(p) for p in parts])
 
 
+@functools.cache
+def _compiled(function):
+    # The two loops that numpy cannot express without a pass per pixel or per round, thinning
+    # (_thin) and the walk along chains of pixels (_chain_walk), compiled with numba at first use
+    # (about a second each, then cached on disk). Against the vectorised versions they replaced
+    # (a filter and a table look-up over the image per round; scipy's depth_first_order) they save
+    # 1.4 and 0.9 ms of a 512 px tile. numba is imported here, not at the top, because importing it
+    # takes a third of a second.
+    import numba
+
+    return numba.njit(cache=True, nogil=True)(function)
+
+
 def _zhang_suen_tables() -> tuple[np.ndarray, np.ndarray]:
     # Deletion conditions of both sub-iterations as lookup tables over the 8-bit
     # neighbourhood code, exactly as cv2.ximgproc.thinning(THINNING_ZHANGSUEN).
@@ -392,38 +405,63 @@ def _zhang_suen(mask: np.ndarray) -> np.ndarray:
     rows, cols = mask.shape
     if rows < 3 or cols < 3:
         return mask.copy()  # no interior pixel: OpenCV leaves such an image as it is too
-    image = mask.astype(np.uint8)
-    interior = np.zeros_like(image)
-    interior[1:-1, 1:-1] = 1  # OpenCV never thins the outermost ring
-    # Each sub-iteration: every pixel's 8-bit neighbourhood code by one
-    # correlation, the deletion rule by one table look-up, deletions in
-    # parallel. Later sub-iterations only look at the box around the last
-    # two rounds' deletions, as nothing else can change.
-    box = (0, rows, 0, cols)
-    recent: list[tuple[int, int, int, int] | None] = [box, box]
-    step = 0
-    while any(b is not None for b in recent[-2:]):
-        boxes = [b for b in recent[-2:] if b is not None]
-        r0 = max(min(b[0] for b in boxes) - 1, 0)
-        r1 = min(max(b[1] for b in boxes) + 1, rows)
-        c0 = max(min(b[2] for b in boxes) - 1, 0)
-        c1 = min(max(b[3] for b in boxes) + 1, cols)
-        # a one-pixel margin supplies the neighbours of the box's own pixels
-        m0, m1, n0, n1 = max(r0 - 1, 0), min(r1 + 1, rows), max(c0 - 1, 0), min(c1 + 1, cols)
-        window = image[m0:m1, n0:n1]
-        codes = cv2.filter2D(window, cv2.CV_8U, _CODE_KERNEL, borderType=cv2.BORDER_CONSTANT)
-        gone = cv2.LUT(codes, _ZS_LUTS[step % 2])
-        gone &= window
-        gone &= interior[m0:m1, n0:n1]
-        gone = gone[r0 - m0:r1 - m0, c0 - n0:c1 - n0]  # the box: its codes saw every neighbour
-        x, y, w, h = cv2.boundingRect(gone)
-        if w:
-            image[r0:r1, c0:c1] ^= gone
-            recent.append((r0 + y, r0 + y + h, c0 + x, c0 + x + w))
-        else:
-            recent.append(None)
-        step += 1
-    return image.astype(bool)
+    return _compiled(_thin)(mask.astype(np.uint8), *_ZS_LUTS).astype(bool)
+
+
+def _thin(image, first_table, second_table):
+    # Zhang-Suen in place on a 0/1 uint8 image, compiled (_compiled). Rounds alternate between the
+    # two deletion tables; in each, the pixels whose 8-neighbourhood code the table marks are all
+    # deleted at once. A pixel can only be deleted in a round if a neighbour was deleted in one of
+    # the two rounds before (otherwise its code is the one it had two rounds ago, under the same
+    # table), so after the first round of each table only those neighbours are looked at. The
+    # outermost ring is never thinned, as in OpenCV.
+    rows, cols = image.shape
+    flat = image.ravel()
+    size = rows * cols
+    fixed = np.zeros(size, np.uint8)  # queued already, or on the outermost ring (never queued)
+    fixed[:cols] = 1
+    fixed[size - cols:] = 1
+    fixed[::cols] = 1
+    fixed[cols - 1::cols] = 1
+    candidates = np.empty(size, np.int32)
+    n_candidates = 0
+    for p in range(size):
+        if flat[p] and not fixed[p]:
+            candidates[n_candidates] = p
+            n_candidates += 1
+    gone = np.empty(size, np.int32)
+    before = np.empty(size, np.int32)  # the round before's deletions
+    n_gone = 0
+    rounds = 0
+    while True:
+        table = first_table if rounds % 2 == 0 else second_table
+        gone, before = before, gone
+        n_before, n_gone = n_gone, 0
+        for i in range(n_candidates):
+            p = candidates[i]
+            if not flat[p]:
+                continue  # deleted in the first round (the second looks at the first's list again)
+            code = (flat[p - cols] | flat[p - cols + 1] << 1 | flat[p + 1] << 2 | flat[p + cols + 1] << 3
+                    | flat[p + cols] << 4 | flat[p + cols - 1] << 5 | flat[p - 1] << 6 | flat[p - cols - 1] << 7)
+            gone[n_gone] = p  # kept only where the table says so: no branch to mispredict
+            n_gone += table[code]
+        for i in range(n_gone):
+            flat[gone[i]] = 0
+        rounds += 1
+        if rounds >= 2 and n_gone == 0 and n_before == 0:
+            return image
+        if rounds == 1:
+            continue
+        n_candidates = 0
+        for i in range(n_gone + n_before):
+            p = gone[i] if i < n_gone else before[i - n_gone]
+            for q in (p - cols, p - cols + 1, p + 1, p + cols + 1, p + cols, p + cols - 1, p - 1, p - cols - 1):
+                take = flat[q] & ~fixed[q]
+                fixed[q] |= take
+                candidates[n_candidates] = q
+                n_candidates += take
+        for i in range(n_candidates):
+            fixed[candidates[i]] = 0
 
 
 # --------------------------------------------------------------------------- 4. pixel graph
@@ -638,18 +676,7 @@ def _walk_chains(ce: np.ndarray, n_chain: int, ends: np.ndarray) -> tuple[np.nda
     # higher ids (ascending) before lower ones; then every pixel still unlisted (rings), ascending,
     # starts one. ``ce``: (k, 2) pairs of adjacent chain pixels, at most two per pixel. Returns the
     # listing order and where each chain starts in it.
-    return _compiled_chain_walk()(ce.astype(np.int64), int(n_chain), ends.astype(np.int64))
-
-
-@functools.cache
-def _compiled_chain_walk():
-    # Compiled with numba at first use (about a second, then cached on disk): scipy's
-    # depth_first_order does the same walk in 0.9 ms per 512 px tile, most of it converting and
-    # transposing the sparse matrix, a tenth of the whole extraction. Imported here, not at the top,
-    # because importing numba takes a third of a second.
-    import numba
-
-    return numba.njit(cache=True, nogil=True)(_chain_walk)
+    return _compiled(_chain_walk)(ce.astype(np.int64), int(n_chain), ends.astype(np.int64))
 
 
 def _chain_walk(ce, n_chain, ends):

@@ -193,14 +193,18 @@ def test_input_is_not_modified():
 
 
 def test_skeleton_equals_opencv_zhang_suen():
+    # the compiled thinning looks only near the last rounds' deletions; OpenCV looks everywhere
     rng = np.random.default_rng(0)
-    for k in range(6):
-        blobs = (rng.random((40, 50)) < 0.45).astype(np.uint8) * 255
-        if k % 2:
-            blobs = cv2.dilate(blobs, np.ones((2, 2), np.uint8))
+    for k in range(120):
+        shape = (int(rng.integers(1, 70)), int(rng.integers(1, 70)))
+        if k % 3:
+            noise = cv2.GaussianBlur(rng.random(shape).astype(np.float32), (0, 0), float(rng.uniform(0.5, 4)))
+            blobs = (noise > np.quantile(noise, rng.uniform(0.0, 0.95))).astype(np.uint8) * 255
+        else:
+            blobs = (rng.random(shape) < rng.uniform(0.2, 0.9)).astype(np.uint8) * 255
         ours = skeletonize(blobs > 0)
         theirs = cv2.ximgproc.thinning(blobs, thinningType=cv2.ximgproc.THINNING_ZHANGSUEN) > 0
-        assert np.array_equal(ours, theirs)
+        assert np.array_equal(ours, theirs), shape
 
 
 def test_steps_are_separately_usable():
