@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import shapely
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from extraction_roundtrip import benchmark_tiles, held_once_scores  # noqa: E402
@@ -37,6 +38,8 @@ VARIANTS = {
     "no-junction-shift": {"junction_shift_m": 0.0},
     "no-smoothing": {"smooth_iterations": 0},
     "no-simplification": {"simplify_m": 0.0},
+    "simplify-1m": {"simplify_m": 1.0},
+    "simplify-1.5m": {"simplify_m": 1.5},
     "no-hole-or-speck-removal": {"min_hole_px": 0, "min_speck_px": 0},
     "holes-under-2px": {"min_hole_px": 2},
     "holes-under-8px": {"min_hole_px": 8},
@@ -67,7 +70,8 @@ def main(argv=None) -> int:
                 warnings.simplefilter("ignore")
                 G = extract_graph(tile.image, transform=tile.transform, crs=tile.crs, **VARIANTS[name])
             length = sum(float(d["length"]) for *_, d in G.edges(data=True))
-            rows.append({"tile": tile.name, "variant": name, "length_true_m": true_length, "length_pred_m": length,
+            vertices = int(shapely.get_num_coordinates([d["geometry"] for *_, d in G.edges(data=True)]).sum())
+            rows.append({"tile": tile.name, "variant": name, "length_true_m": true_length, "length_pred_m": length, "vertices": vertices,
                          "f1_20m": node_scores(tile.truth, G, kind="intersection", radius_m=20.0)["f1"],
                          "true_found": length_share_near(tile.truth, G, NEAR_M),
                          "extracted_real": length_share_near(G, tile.truth, NEAR_M),
@@ -75,8 +79,9 @@ def main(argv=None) -> int:
     table = pd.DataFrame(rows)
     print(f"{len(tiles)} tiles\n")
     print("| variant | raw truth: length error | F1@20 m | held-once truth: median abs length error | F1@20 m | "
-          f"length vs default | true length within {NEAR_M:g} m of extracted | extracted within {NEAR_M:g} m of true |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+          f"length vs default | true length within {NEAR_M:g} m of extracted | extracted within {NEAR_M:g} m of true | "
+          "vertices per km |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     default_length = table.loc[table["variant"] == "default", "length_pred_m"].sum()
     for name in args.variants:
         t = table[table["variant"] == name]
@@ -84,7 +89,7 @@ def main(argv=None) -> int:
         print(f"| {name} | {100 * raw:+.1f} % | {t['f1_20m'].mean():.3f} | "
               f"{100 * np.abs(t['held_length_error']).median():.1f} % | {t['held_intersection_f1_20m'].mean():.3f} | "
               f"{100 * (t['length_pred_m'].sum() / default_length - 1):+.2f} % | {t['true_found'].mean():.3f} | "
-              f"{t['extracted_real'].mean():.3f} |")
+              f"{t['extracted_real'].mean():.3f} | {t['vertices'].sum() / t['length_pred_m'].sum() * 1000:.0f} |")
     return 0
 
 
