@@ -4,8 +4,10 @@ A model's rasters have ragged strokes of uneven width, specks and small holes, a
 graph. Each raster is extracted with the default method, ``method="paper"`` and skimage +
 sknw (the round trip's baseline), and each graph is scored against its own raster by
 ``streetlib.fidelity.raster_fidelity``: the share of street pixels the graph explains when
-drawn again at the stroke width, the share of its length off the streets, spurs and small
-loops per km; with the milliseconds per tile.
+drawn again at the stroke width (as a mean over rasters, and pooled over all street pixels:
+the mean weighs a nearly empty raster, whose few pixels may all be specks, like a full one),
+the share of its length off the streets, spurs and small loops per km; with the milliseconds
+per tile.
 
 Rasters: ``--samples`` layouts per tile of each model on the tiles of its test areas: the
 16 that ship with a model (``streetlib.models.load_test_tiles``), or with ``--data`` the disjoint
@@ -94,10 +96,13 @@ def main(argv=None) -> int:
     if args.out:
         table.to_csv(args.out, index=False)
     print(f"{len(tiles)} tiles x {args.samples} samples per model\n")
-    print("| model | method | explained share | off-street share | spurs / km | small loops / km | km per tile | ms per tile |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| model | method | explained share: mean over rasters | pooled by street pixel | off-street share | "
+          "spurs / km | small loops / km | km per tile | ms per tile |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for (model, method), t in table.groupby(["model", "method"], sort=False):
-        print(f"| {model} | {method} | {t['explained_share'].mean():.3f} | {t['off_street_share'].mean():.4f} | "
+        streets = t.dropna(subset=["explained_share"])
+        pooled = (streets["explained_share"] * streets["street_px"]).sum() / streets["street_px"].sum()
+        print(f"| {model} | {method} | {t['explained_share'].mean():.3f} | {pooled:.3f} | {t['off_street_share'].mean():.4f} | "
               f"{t['spurs_per_km'].mean():.2f} | {t['small_loops_per_km'].mean():.2f} | {t['length_km'].mean():.2f} | "
               f"{t['ms'].median():.1f} |")
     if args.figure and shown:

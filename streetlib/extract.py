@@ -51,9 +51,10 @@ attributes ``x``, ``y`` (CRS units; pixel centres), edge attributes ``length``
 second street between the same two nodes is split at its middle by a degree-2
 node (a second loop at one node in three), because a simple graph holds one.
 
-Everything is vectorised (numpy, scipy.sparse.csgraph, OpenCV) except the walk
-along the skeleton's chains of pixels, which is compiled with numba (as sknw's
-is); no Python loop runs per pixel, the few loops run per junction or per edge.
+Everything is vectorised (numpy, scipy.sparse.csgraph, OpenCV) except thinning
+and the walk along the skeleton's chains of pixels, which are compiled with numba
+(as sknw's loops are); no Python loop runs per pixel, the few run per junction or
+per edge.
 """
 
 from __future__ import annotations

@@ -426,7 +426,10 @@ def raster_fidelity(
     dict: ``explained_share`` (share of street pixels within ``tolerance_px`` of the redrawn
     graph; 1 = every street pixel is accounted for), ``off_street_share`` (share of the graph's
     length more than ``tolerance_px`` from a street pixel; 0 = the graph stays on the streets),
-    ``spurs_per_km`` and ``small_loops_per_km`` (per km of graph), ``length_km``.
+    ``spurs_per_km`` and ``small_loops_per_km`` (per km of graph), ``length_km``, and
+    ``street_px``, the number of street pixels (to pool ``explained_share`` over rasters by
+    pixel: a plain mean over rasters weighs a raster with ten street pixels like one with ten
+    thousand).
     """
     import cv2
 
@@ -465,4 +468,5 @@ def raster_fidelity(
         "spurs_per_km": spurs / km if km else math.nan,
         "small_loops_per_km": loops / km if km else math.nan,
         "length_km": km,
+        "street_px": int(street.sum()),
     }

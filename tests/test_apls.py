@@ -114,6 +114,7 @@ def test_raster_fidelity_without_a_truth_graph():
     clean = raster_fidelity(image, G, transform=transform)
     assert clean["explained_share"] > 0.97 and clean["off_street_share"] < 0.01
     assert clean["spurs_per_km"] == 0 and clean["small_loops_per_km"] == 0
+    assert clean["street_px"] == int((image > 127).sum())  # for pooling the share over rasters
     # a blob the graph does not draw lowers the explained share; a graph edge across background is off street
     blotted = image.copy()
     blotted[20:40, 20:40] = 255
