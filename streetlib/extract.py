@@ -157,7 +157,10 @@ def _compiled(function):
     # takes a third of a second.
     import numba
 
-    return numba.njit(cache=True, nogil=True)(function)
+    try:
+        return numba.njit(cache=True, nogil=True)(function)
+    except RuntimeError:  # nowhere to cache (a read-only install and no writable home): compile each run
+        return numba.njit(nogil=True)(function)
 
 
 def _zhang_suen_tables() -> tuple[np.ndarray, np.ndarray]:

@@ -347,6 +347,27 @@ def test_bad_parameters():
         extract_graph(image, transform=(0, 5, 0, 1000, 0, -5))  # a GDAL geotransform
 
 
+def test_extraction_works_where_numba_cannot_cache(tmp_path):
+    # a read-only install without a writable home gives numba no place for its cache; the compiled
+    # loops are then compiled in every process instead of failing
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import numpy as np\n"
+        "from streetlib.extract import extract_graph\n"
+        "image = np.zeros((64, 64), np.uint8)\n"
+        "image[31:34, :] = 255\n"
+        "image[:, 31:34] = 255\n"
+        "print(sorted(d for _, d in extract_graph(image).degree()))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "IPythonCacheLocator"}  # applies to no file
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[1, 1, 1, 1, 4]"
+
+
 # --------------------------------------------------------------------------- CLI and figure
 
 
