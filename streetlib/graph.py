@@ -67,21 +67,24 @@ def add_street(G: nx.Graph, u: int, v: int, line: shapely.LineString, **attrs: A
 
     ``line`` must run from ``u`` to ``v``. It is stored oriented from the
     smaller node id to the larger, with ``length`` = its length. When ``u`` and
-    ``v`` already share an edge, the new street is split at its middle by a
-    new node (id: one above the largest integer node id), so nothing is lost.
+    ``v`` already share an edge, the new street is cut by new nodes (ids above
+    the largest integer node id), so nothing is lost: in two at its middle, or,
+    a second loop at one node, in three (two pieces between the same two nodes
+    would again be one edge).
     """
-    if u > v:
-        u, v, line = v, u, shapely.reverse(line)
     if not G.has_edge(u, v):
+        if u > v:
+            u, v, line = v, u, shapely.reverse(line)
         G.add_edge(u, v, geometry=line, length=float(line.length), **attrs)
         return
-    mid = max((n for n in G.nodes if isinstance(n, (int, np.integer))), default=-1) + 1
-    point = shapely.line_interpolate_point(line, 0.5, normalized=True)
-    G.add_node(mid, x=float(point.x), y=float(point.y))
-    first = shapely.ops.substring(line, 0.0, 0.5, normalized=True)
-    second = shapely.ops.substring(line, 0.5, 1.0, normalized=True)
-    G.add_edge(u, mid, geometry=first, length=float(first.length), **attrs)
-    G.add_edge(v, mid, geometry=shapely.reverse(second), length=float(second.length), **attrs)
+    cuts = [0.0, 1 / 3, 2 / 3, 1.0] if u == v else [0.0, 0.5, 1.0]
+    first = max((n for n in G.nodes if isinstance(n, (int, np.integer))), default=-1) + 1
+    ends = [u, *range(first, first + len(cuts) - 2), v]
+    for node, fraction in zip(ends[1:-1], cuts[1:-1]):
+        point = shapely.line_interpolate_point(line, fraction, normalized=True)
+        G.add_node(node, x=float(point.x), y=float(point.y))
+    for a, b, start, stop in zip(ends[:-1], ends[1:], cuts[:-1], cuts[1:]):
+        add_street(G, a, b, shapely.ops.substring(line, start, stop, normalized=True), **attrs)
 
 
 def graph_from_lines(

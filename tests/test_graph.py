@@ -71,6 +71,19 @@ def test_add_street_splits_a_second_street_between_two_nodes():
         assert start.distance(shapely.Point(G.nodes[min(u, v)]["x"], G.nodes[min(u, v)]["y"])) < 1e-9
 
 
+def test_add_street_cuts_a_second_loop_at_one_node_in_three():
+    # a figure eight: cut in two, the second ring would be two edges between the same two nodes
+    G = nx.Graph()
+    G.add_node(0, x=0.0, y=0.0)
+    left = shapely.LineString([(0, 0), (-10, 10), (-20, 0), (-10, -10), (0, 0)])
+    right = shapely.LineString([(0, 0), (10, 10), (20, 0), (10, -10), (0, 0)])
+    add_street(G, 0, 0, left)
+    add_street(G, 0, 0, right)
+    assert G.number_of_nodes() == 3 and G.number_of_edges() == 4
+    assert sum(d["length"] for *_, d in G.edges(data=True)) == pytest.approx(left.length + right.length)
+    assert sorted(d for _, d in G.degree()) == [2, 2, 4]
+
+
 def test_to_geodataframes():
     nodes, edges = to_geodataframes(street_graph())
     assert nodes.crs == CRS and edges.crs == CRS
