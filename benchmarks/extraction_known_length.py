@@ -6,7 +6,7 @@ the true one, minus 1. Streets: straight, 700 m, at a random angle; and arcs of 
 a circle) with a random radius. No junction, no neighbour, no border: what is measured is only how
 the method draws a path through pixels. Methods: the default, the default without smoothing and/or
 simplification, and the skimage + sknw baseline as it is and with its paths smoothed and simplified
-as the default's (``extraction_roundtrip.smoothed_like_default``).
+as the default's (``extraction_roundtrip.baseline_graph``).
 
     .venv/bin/python benchmarks/extraction_known_length.py [--streets 60] [--seed 0]
 """
@@ -22,7 +22,7 @@ import shapely
 from rasterio.transform import from_origin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extraction_roundtrip import baseline_graph, baseline_raw, smoothed_like_default  # noqa: E402
+from extraction_roundtrip import baseline_graph, baseline_raw  # noqa: E402
 
 from streetlib.extract import extract_graph  # noqa: E402
 from streetlib.rasterize import rasterize_streets  # noqa: E402
@@ -62,9 +62,9 @@ def total_length(G) -> float:
 def errors(line: shapely.LineString) -> dict[str, float]:
     image = rasterize_streets([line], TRANSFORM, (SIZE_PX, SIZE_PX))
     out = {name: total_length(extract_graph(image, transform=TRANSFORM, **params)) for name, params in VARIANTS.items()}
-    base = baseline_graph(baseline_raw(image), TRANSFORM, None)
-    out[BASELINES[0]] = total_length(base)
-    out[BASELINES[1]] = total_length(smoothed_like_default(base))
+    raw = baseline_raw(image)
+    out[BASELINES[0]] = total_length(baseline_graph(raw, TRANSFORM, None))
+    out[BASELINES[1]] = total_length(baseline_graph(raw, TRANSFORM, None, like_default=True))
     return {name: length / line.length - 1 for name, length in out.items()}
 
 

@@ -20,8 +20,8 @@ a capped number of 512 px tiles from each of several cities there.
 
     .venv/bin/python benchmarks/extraction_roundtrip.py [--quick] [--out results.csv]
 
-The baseline is also scored with its paths smoothed and simplified as the default's are
-(untimed): thinning leaves staircases that are up to 41 % longer than the street, so this row
+The baseline's pixel paths are georeferenced by the default's own code; it is also scored
+with its paths smoothed and simplified as the default's are (untimed): thinning leaves staircases that are up to 41 % longer than the street, so this row
 compares length like for like.
 
 Prints a per-method summary table (markdown) and writes per-tile rows as CSV
@@ -52,9 +52,9 @@ import networkx as nx  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 
 from streetlib.extract import METHODS as EXTRACTION_METHODS  # noqa: E402
-from streetlib.extract import extract_graph  # noqa: E402
+from streetlib.extract import StreetEdges, extract_graph, georeference  # noqa: E402
 from streetlib.fidelity import compare_graphs, node_xy, point_scores  # noqa: E402
-from streetlib.graph import add_street, graph_from_lines  # noqa: E402
+from streetlib.graph import graph_from_lines  # noqa: E402
 from streetlib.rasterize import rasterize_streets  # noqa: E402
 from streetlib.sources.osm import read_streets  # noqa: E402
 from streetlib.tiles import local_crs  # noqa: E402
@@ -197,44 +197,30 @@ def baseline_raw(image: np.ndarray):
     return sknw.build_sknw(skeletonize(image > 127), multi=True)
 
 
-def baseline_graph(graph, transform: Affine, crs: str):
-    """The baseline's MultiGraph (pixel rows/cols) as a street graph."""
-    import networkx as nx
-
-    G = nx.Graph(crs=crs)
-    def xy(rc):
-        rc = np.asarray(rc, float).reshape(-1, 2)
-        return np.stack([transform.a * (rc[:, 1] + 0.5) + transform.c, transform.e * (rc[:, 0] + 0.5) + transform.f], 1)
-    for n, d in graph.nodes(data=True):
-        (x, y), = xy(d["o"])
-        G.add_node(n, x=float(x), y=float(y))
+def baseline_graph(graph, transform: Affine, crs: str, *, like_default: bool = False) -> nx.Graph:
+    """The baseline's MultiGraph (pixel rows/cols) as a street graph, georeferenced by the default's
+    own code (:func:`streetlib.extract.georeference`); ``like_default``: with the default's smoothing
+    and simplification of the paths too, so that the baseline's length compares like for like."""
+    index = {n: i for i, n in enumerate(graph.nodes)}
+    node_rc = np.array([graph.nodes[n]["o"] for n in graph.nodes], float).reshape(-1, 2)
+    u, v, paths = [], [], []
     for s, e, d in graph.edges(data=True):
-        pts = xy(d["pts"])
-        os_, oe = xy(graph.nodes[s]["o"])[0], xy(graph.nodes[e]["o"])[0]
-        if np.hypot(*(pts[0] - os_)) > np.hypot(*(pts[0] - oe)):
+        start, end = node_rc[index[s]], node_rc[index[e]]
+        pts = np.asarray(d["pts"], float).reshape(-1, 2)
+        if len(pts) and np.hypot(*(pts[0] - start)) > np.hypot(*(pts[0] - end)):
             pts = pts[::-1]
-        pts = np.concatenate([os_[None], pts, oe[None]])
-        if len(pts) < 2 or s == e and len(pts) < 4:
+        pts = np.concatenate([start[None], pts, end[None]])
+        if s == e and len(pts) < 4:
             continue
-        add_street(G, s, e, shapely.LineString(pts))
-    return G
-
-
-def smoothed_like_default(G: nx.Graph) -> nx.Graph:
-    """A street graph with every path smoothed and simplified as the default method does
-    (``smooth_iterations`` passes of [1, 2, 1] / 4, ends fixed, then Douglas-Peucker at
-    ``simplify_m``): the baseline's graph with the staircase that thinning leaves taken out, so that
-    its length compares like for like."""
-    H = G.copy()
-    for _, _, d in H.edges(data=True):
-        xy = np.asarray(d["geometry"].coords, float)
-        for _ in range(int(DEFAULTS["smooth_iterations"])):
-            xy = np.concatenate([xy[:1], (xy[:-2] + 2 * xy[1:-1] + xy[2:]) / 4, xy[-1:]]) if len(xy) > 2 else xy
-        line = shapely.LineString(xy)
-        simple = shapely.simplify(line, DEFAULTS["simplify_m"], preserve_topology=False)
-        d["geometry"] = line if line.is_closed and shapely.get_num_coordinates(simple) < 4 else simple
-        d["length"] = d["geometry"].length
-    return H
+        u.append(index[s])
+        v.append(index[e])
+        paths.append(pts)
+    rows_cols = node_rc.max(axis=0).astype(int) + 1 if len(node_rc) else (0, 0)  # the image's size is not kept
+    edges = StreetEdges(shape=tuple(rows_cols), node_rc=node_rc, u=np.array(u, int), v=np.array(v, int),
+                        coords=np.concatenate(paths) if paths else np.zeros((0, 2)),
+                        ptr=np.concatenate([[0], np.cumsum([len(p) for p in paths])]).astype(int))
+    smoothing = {"smooth_iterations": DEFAULTS["smooth_iterations"], "simplify_m": DEFAULTS["simplify_m"]}
+    return georeference(edges, transform, crs, **(smoothing if like_default else {}))
 
 
 METHODS = {
@@ -279,16 +265,14 @@ def run(quick: bool, repeats: int, out_csv: str | None, max_per_city: int) -> pd
     for tile in tiles:
         for name, fn in METHODS.items():
             ms, G = best_ms(fn, tile, repeats)
+            graphs = {name: G}
             if name.startswith("skimage"):
-                G = baseline_graph(G, tile.transform, tile.crs)
-            scores = compare_graphs(tile.truth, G, bounds=tile.bounds)
-            rows.append({"tile": tile.name, "area": tile.area, "size_px": tile.image.shape[0], "method": name, "ms": ms,
-                         **scores, **held_once_scores(tile, G)})
-            if name.startswith("skimage"):
-                H = smoothed_like_default(G)
-                rows.append({"tile": tile.name, "area": tile.area, "size_px": tile.image.shape[0],
-                             "method": BASELINE_SMOOTHED, "ms": math.nan,
-                             **compare_graphs(tile.truth, H, bounds=tile.bounds), **held_once_scores(tile, H)})
+                graphs = {name: baseline_graph(G, tile.transform, tile.crs),
+                          BASELINE_SMOOTHED: baseline_graph(G, tile.transform, tile.crs, like_default=True)}
+            for label, graph in graphs.items():
+                rows.append({"tile": tile.name, "area": tile.area, "size_px": tile.image.shape[0], "method": label,
+                             "ms": ms if label == name else math.nan,
+                             **compare_graphs(tile.truth, graph, bounds=tile.bounds), **held_once_scores(tile, graph)})
     table = pd.DataFrame(rows)
     if out_csv:
         table.to_csv(out_csv, index=False)

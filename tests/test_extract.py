@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 
 import cv2
 import networkx as nx
@@ -350,10 +353,6 @@ def test_bad_parameters():
 def test_extraction_works_where_numba_cannot_cache(tmp_path):
     # a read-only install without a writable home gives numba no place for its cache; the compiled
     # loops are then compiled in every process instead of failing
-    import os
-    import subprocess
-    import sys
-
     script = (
         "import numpy as np\n"
         "from streetlib.extract import extract_graph\n"
