@@ -48,8 +48,8 @@ METHODS = {
 
 
 def held_out_tiles(model: str, data: str | None, max_tiles: int):
-    from streetlib.dataset import load_manifest, read_tile, tile_ids
     from streetlib.models import load_test_tiles
+    from streetlib.tileset import load_manifest, read_tile, tile_ids
 
     if data is None:
         return load_test_tiles(model if model in ("world",) else "world")

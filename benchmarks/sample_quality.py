@@ -218,9 +218,9 @@ def main(argv=None) -> int:
     import torch
     from tqdm.auto import tqdm
 
-    from streetlib.dataset import load_manifest, read_tile, tile_ids
     from streetlib.metrics import PAPER_METRICS, compare_sets
     from streetlib.synthesize import diversity, load_synthesizer
+    from streetlib.tileset import load_manifest, read_tile, tile_ids
 
     torch.set_num_threads(args.threads)
     started = time.perf_counter()

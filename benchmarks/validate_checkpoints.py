@@ -36,9 +36,9 @@ def main(argv=None) -> int:
 
     import torch
 
-    from streetlib.dataset import load_manifest, read_tile, tile_ids
     from streetlib.quality import raster_scores, validation_score
     from streetlib.synthesize import load_synthesizer
+    from streetlib.tileset import load_manifest, read_tile, tile_ids
 
     torch.set_num_threads(args.threads)
     manifest = load_manifest(args.data)

@@ -50,10 +50,11 @@ import numpy as np
 import pandas as pd
 
 import streetlib
-from streetlib.dataset import build_dataset, load_manifest
+from streetlib.dataset import build_dataset
 from streetlib.notebook import show, show_table
 from streetlib.plot import plot_tiles
 from streetlib.recipe import load_recipe
+from streetlib.tileset import load_manifest
 
 print(f"streetlib {streetlib.__version__}, python {sys.executable}")
 

@@ -53,13 +53,13 @@ figures_dir = "figures"  # PNG + PDF of every figure go here
 # %%
 from pathlib import Path
 
-from streetlib.dataset import load_manifest, read_tile, tile_ids
 from streetlib.errors import StreetlibError
 from streetlib.nn import count_parameters
 from streetlib.notebook import show, spread
 from streetlib.plot import plot_image_files, plot_losses, plot_sample_rows
 from streetlib.profile import load_profile
 from streetlib.synthesize import load_synthesizer
+from streetlib.tileset import load_manifest, read_tile, tile_ids
 from streetlib.train import read_losses, train_cgan
 
 config = load_profile(profile)

@@ -56,7 +56,6 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from streetlib.adherence import condition_adherence
-from streetlib.dataset import load_manifest, read_tile, tile_ids
 from streetlib.extract import extract_graph
 from streetlib.metrics import PAPER_METRICS, MetricWarning, compare_sets, layout_metrics
 from streetlib.notebook import show, show_table, spread
@@ -64,6 +63,7 @@ from streetlib.plot import draw_graph, plot_metric_distributions, streets_over_l
 from streetlib.profile import load_profile
 from streetlib.repair import repair_connectivity, water_geometry
 from streetlib.synthesize import load_synthesizer
+from streetlib.tileset import load_manifest, read_tile, tile_ids
 
 warnings.simplefilter("ignore", MetricWarning)
 manifest = load_manifest(data_dir)

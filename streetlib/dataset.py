@@ -1,5 +1,5 @@
-"""A dataset on disk: aligned, georeferenced tiles plus a manifest; and a torch
-``Dataset`` over it.
+"""Building a dataset on disk: aligned, georeferenced tiles plus a manifest (reading one, and the
+torch ``Dataset`` over it: :mod:`streetlib.tileset`).
 
 Layout of a dataset directory::
 
@@ -35,7 +35,6 @@ from typing import Any
 
 import geopandas as gpd
 import numpy as np
-import rasterio
 import shapely
 from rasterio.features import rasterize as burn
 from rasterio.io import MemoryFile
@@ -61,10 +60,8 @@ from streetlib.sources.elevation import DemWindow, elevation_from_windows, eleva
 from streetlib.sources.osm import read_streets
 from streetlib.sources.population import read_census, read_population_points, read_residential_buildings
 from streetlib.tiles import Tile, local_crs, make_tiles, project_bounds
+from streetlib.tileset import BANDS, FORMAT, MANIFEST, TileArrays, load_manifest
 
-MANIFEST = "manifest.json"
-FORMAT = "streetlib-dataset/1"
-BANDS = {"streets": "uint8", "landuse": "uint8", "population": "float32", "elevation": "float32"}
 POPULATION_PROXY = "proxy:residential_floor_area"
 
 
@@ -537,63 +534,6 @@ def _boxes_overlap(a: np.ndarray, b: np.ndarray) -> bool:
 # --------------------------------------------------------------------------- read
 
 
-@dataclasses.dataclass(frozen=True)
-class TileArrays:
-    """One tile read back: its four bands and georeference."""
-
-    id: str
-    streets: np.ndarray  # uint8 (H, W), 255 street
-    landuse: np.ndarray  # uint8 (H, W), codes
-    population: np.ndarray  # float32 (H, W), persons/km²
-    elevation: np.ndarray  # float32 (H, W), metres
-    transform: Affine
-    crs: str
-
-
-def load_manifest(root: str | Path) -> dict[str, Any]:
-    """Read ``root/manifest.json``; a directory without one is not a (complete) dataset."""
-    path = Path(root) / MANIFEST
-    if not path.is_file():
-        raise StreetlibError(
-            f"{root} is not a complete streetlib dataset (no {MANIFEST}); build it with `streetlib data build RECIPE --out {root}`"
-        )
-    try:
-        manifest = json.loads(path.read_text())
-    except json.JSONDecodeError as error:
-        raise StreetlibError(f"{path} is not valid JSON ({error}); rebuild the dataset") from None
-    if manifest.get("format") != FORMAT:
-        raise StreetlibError(f"{path}: unknown dataset format {manifest.get('format')!r}, expected {FORMAT!r}")
-    return manifest
-
-
-def read_tile(root: str | Path, tile_id: str, manifest: dict[str, Any] | None = None) -> TileArrays:
-    """Read the four bands of one tile."""
-    manifest = manifest or load_manifest(root)
-    record = next((t for t in manifest["tiles"] if t["id"] == tile_id), None)
-    if record is None:
-        raise StreetlibError(f"no tile {tile_id!r} in {root}")
-    arrays = {}
-    for band in BANDS:
-        with rasterio.open(Path(root) / record["files"][band]) as src:
-            arrays[band] = src.read(1)
-            transform, crs = src.transform, src.crs.to_string()
-    return TileArrays(id=tile_id, transform=transform, crs=crs, **arrays)
-
-
-def tile_ids(manifest: dict[str, Any], split: str | None = None, *, min_landuse_mapped: float = 0.0) -> list[str]:
-    """Tile ids of a split (``train``, ``test``, ``val``, ``buffer``) or of all tiles.
-
-    ``min_landuse_mapped``: only tiles with at least this share of pixels in a land-use
-    class other than "other" (manifest ``landuse_mapped_fraction``; tiles of datasets
-    built before that key existed count as fully mapped).
-    """
-    return [
-        t["id"] for t in manifest["tiles"]
-        if (split in (None, "all") or t["split"] == split)
-        and t.get("landuse_mapped_fraction", 1.0) >= min_landuse_mapped
-    ]
-
-
 def summarize(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
     splits = [r.get("split") for r in records]
     return {
@@ -608,71 +548,6 @@ def summarize(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 
 # --------------------------------------------------------------------------- torch
-
-
-class TileDataset:
-    """A torch ``Dataset`` of tiles of one split.
-
-    Each item is a dict of tensors: ``streets`` (uint8, H x W, 255 street),
-    ``landuse`` (uint8 codes), ``population`` (float32 persons/km²),
-    ``elevation`` (float32 metres), and ``tile_id`` (str). Conversion to
-    network inputs is :func:`streetlib.encoding` 's job, not this class's.
-
-    With ``augment=True`` each item is flipped and rotated by a multiple of 90
-    degrees (the same for every band), drawn from torch's RNG, so a seeded
-    ``DataLoader`` gives the same augmentations.
-
-    Parameters
-    ----------
-    root : dataset directory
-    split : "train", "test", "val", "buffer" or "all"
-    augment : random flips and 90-degree rotations
-    cache : keep tiles in memory after the first read
-    min_landuse_mapped : leave out tiles whose land use is mostly unmapped (see :func:`tile_ids`)
-    """
-
-    def __init__(
-        self, root: str | Path, split: str = "train", *, augment: bool = False, cache: bool = True,
-        min_landuse_mapped: float = 0.0,
-    ):
-        self.root = Path(root)
-        self.manifest = load_manifest(root)
-        self.ids = tile_ids(self.manifest, split, min_landuse_mapped=min_landuse_mapped)
-        if not self.ids:
-            more = f" with at least {min_landuse_mapped:.0%} mapped land use" if min_landuse_mapped > 0 else ""
-            raise StreetlibError(f"dataset {root} has no tiles in split {split!r}{more}")
-        self.split = split
-        self.augment = augment
-        self._cache: dict[int, TileArrays] | None = {} if cache else None
-
-    def __len__(self) -> int:
-        return len(self.ids)
-
-    def __getitem__(self, index: int) -> dict[str, Any]:
-        import torch
-
-        tile = self._cache.get(index) if self._cache is not None else None
-        if tile is None:
-            tile = read_tile(self.root, self.ids[index], self.manifest)
-            if self._cache is not None:
-                self._cache[index] = tile
-        bands = {band: getattr(tile, band) for band in BANDS}
-        if self.augment:
-            k = int(torch.randint(0, 4, ()).item())
-            flip = bool(torch.randint(0, 2, ()).item())
-            bands = {band: augment_array(a, k=k, flip=flip) for band, a in bands.items()}
-        item: dict[str, Any] = {band: torch.from_numpy(np.ascontiguousarray(a)) for band, a in bands.items()}
-        item["tile_id"] = tile.id
-        return item
-
-
-def augment_array(array: np.ndarray, *, k: int, flip: bool) -> np.ndarray:
-    """Rotate a (H, W) array by ``k`` x 90 degrees, then optionally mirror it left-right (new array)."""
-    out = np.rot90(array, k)
-    return np.ascontiguousarray(out[:, ::-1] if flip else out)
-
-
-# --------------------------------------------------------------------------- io
 
 
 def encode_geotiff(array: np.ndarray, transform: Affine, crs: str) -> bytes:
@@ -729,13 +604,6 @@ def _recipe_dict(recipe: Recipe) -> dict[str, Any]:
     return json.loads(json.dumps(dataclasses.asdict(recipe)))
 
 
-def iter_tiles(root: str | Path, split: str | None = None) -> Iterable[TileArrays]:
-    """Read every tile of a split, in manifest order."""
-    manifest = load_manifest(root)
-    for tile_id in tile_ids(manifest, split):
-        yield read_tile(root, tile_id, manifest)
-
-
 def save_tiles(
     out_dir: str | Path, tiles: Sequence[TileArrays], splits: Sequence[str], *, name: str = "custom"
 ) -> dict[str, Any]:
@@ -789,7 +657,6 @@ def tile_street_graphs(data_dir: str | Path, tile_ids: Sequence[str], manifest: 
     """
     import shapely
 
-    from streetlib.dataset import load_manifest
     from streetlib.graph import graph_from_lines
     from streetlib.sources.osm import read_streets
 

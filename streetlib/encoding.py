@@ -135,7 +135,7 @@ def unmapped(codes: torch.Tensor, below: float, window_px: int) -> torch.Tensor:
 
 def encode_item(item: Mapping[str, Any], *, encoding: Encoding, resolution_m: float) -> torch.Tensor:
     """:func:`encode_conditions` of a mapping with ``landuse``, ``population``, ``elevation``
-    (a :class:`~streetlib.dataset.TileDataset` item, a batch of them, or a tile's bands)."""
+    (a :class:`~streetlib.tileset.TileDataset` item, a batch of them, or a tile's bands)."""
     return encode_conditions(
         item["landuse"], item["population"], item["elevation"], encoding=encoding, resolution_m=resolution_m
     )

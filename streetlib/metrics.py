@@ -96,6 +96,8 @@ EXTRA_METRICS: tuple[str, ...] = (
     "orientation_entropy",
     "largest_component_length_share",
     "block_count",
+    "city_block_count",
+    "circuity",
 )
 
 #: axis labels with units, for tables and figures
@@ -112,6 +114,8 @@ METRIC_LABELS: dict[str, str] = {
     "orientation_entropy": "orientation entropy (nats)",
     "largest_component_length_share": "largest component (share of length)",
     "block_count": "blocks (count per tile)",
+    "city_block_count": "city blocks of 0.4 ha or more (count per tile)",
+    "circuity": "circuity (street length / straight distance)",
     "vertex_count": "vertices (count)",
     "edge_count": "edges (count)",
 }
@@ -123,6 +127,9 @@ DEFAULT_RADIUS_M = 500.0
 #: smallest face counted as a block; drops traffic islands and the sliver
 #: faces that raster extraction leaves at corners (a 20 m x 25 m block is kept)
 DEFAULT_MIN_BLOCK_AREA_M2 = 500.0
+#: smallest face counted as a city block (0.4 ha, a 50 m x 80 m block): the 40-60 m round loops a
+#: model may draw are not blocks a designer would keep (the layouts issue's target)
+CITY_BLOCK_AREA_M2 = 4000.0
 
 # Convenience samples pairs by rejection (8 x n_pairs draws a round); when
 # eligible pairs are too rare for that, it enumerates all pairs, up to this
@@ -905,14 +912,44 @@ def _edge_lines(a: _StreetArrays) -> np.ndarray:
 
 
 def _block_count(a: _StreetArrays, *, min_area_m2: float) -> int:
+    return int(np.count_nonzero(_face_areas_m2(a) >= min_area_m2))
+
+
+def _face_areas_m2(a: _StreetArrays) -> np.ndarray:
     lines = _edge_lines(a)
     if lines.size == 0:
-        return 0
+        return np.zeros(0)
     noded = shapely.get_parts(shapely.union_all(lines))
-    faces = shapely.get_parts(shapely.polygonize(noded))
-    if faces.size == 0:
-        return 0
-    return int(np.count_nonzero(shapely.area(faces) >= min_area_m2))
+    return shapely.area(shapely.get_parts(shapely.polygonize(noded)))
+
+
+def circuity(G: nx.Graph) -> float:
+    """Total street length over the total straight distance between the ends of each street,
+    as :func:`osmnx.stats.circuity_avg` on a projected graph.
+
+    1.0 for straight streets; a loop's ends coincide, so loops add length and no distance (a
+    layout of round loops has a high circuity). Real cities measure about 1.05 per tile.
+
+    Parameters
+    ----------
+    G : networkx graph in a metric CRS
+
+    Returns
+    -------
+    float
+        >= 1 (up to the edge geometries' own length); NaN with a warning when no street has
+        distinct ends.
+    """
+    return _circuity(_street_arrays(G))
+
+
+def _circuity(a: _StreetArrays) -> float:
+    straight = np.linalg.norm(a.xy[a.v] - a.xy[a.u], axis=1) if a.m else np.zeros(0)
+    total = float(np.nansum(straight))
+    if not total > 0:
+        warn_undefined("circuity undefined: no street with distinct ends; returning NaN")
+        return math.nan
+    return float(np.nansum(a.length_m) / total)
 
 
 def layout_extras(
@@ -937,7 +974,8 @@ def layout_extras(
         ``dead_end_share``, ``degree_3_share``, ``degree_4plus_share`` (among
         vertices of degree 1 or >= 3, see :func:`dead_end_share`),
         ``orientation_entropy`` (nats), ``largest_component_length_share``,
-        ``block_count``, ``vertex_count``, ``edge_count`` (of the simple graph).
+        ``block_count``, ``city_block_count`` (blocks of at least :data:`CITY_BLOCK_AREA_M2`),
+        ``circuity`` (:func:`circuity`), ``vertex_count``, ``edge_count`` (of the simple graph).
     """
     return _layout_extras(_street_arrays(G), min_block_area_m2=min_block_area_m2, num_bins=num_bins)
 
@@ -945,13 +983,16 @@ def layout_extras(
 def _layout_extras(
     a: _StreetArrays, *, min_block_area_m2: float = DEFAULT_MIN_BLOCK_AREA_M2, num_bins: int = 36
 ) -> dict[str, float]:
+    faces_m2 = _face_areas_m2(a)
     return {
         **_node_shares(a),
         "orientation_entropy": _orientation_entropy(
             a, num_bins=num_bins, min_length_m=0.0, weight_by_length=False
         ),
         "largest_component_length_share": _largest_component_length_share(a),
-        "block_count": _block_count(a, min_area_m2=min_block_area_m2),
+        "block_count": int(np.count_nonzero(faces_m2 >= min_block_area_m2)),
+        "city_block_count": int(np.count_nonzero(faces_m2 >= max(min_block_area_m2, CITY_BLOCK_AREA_M2))),
+        "circuity": _circuity(a),
         "vertex_count": a.n,
         "edge_count": a.m,
     }

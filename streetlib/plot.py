@@ -69,8 +69,8 @@ def plot_tiles(dataset: str | Path, *, n: int = 4, split: str = "all", tile_ids:
 
     Tiles are spread evenly over the manifest (or given by ``tile_ids``).
     """
-    from streetlib.dataset import load_manifest, read_tile
-    from streetlib.dataset import tile_ids as ids_of
+    from streetlib.tileset import load_manifest, read_tile
+    from streetlib.tileset import tile_ids as ids_of
 
     manifest = load_manifest(dataset)
     if tile_ids is None:

@@ -112,6 +112,9 @@ class GeneratorOptions:
     min_width: int = 8  # narrowest upsampling block (the full-resolution blocks halve the width down to this)
     conditioning: Literal["input", "spade"] = "input"  # paper: F_s at the input only; spade: after every norm too
     condition_channels: int = 32  # spade only: channels of the condition maps shared by the SPADE layers
+    # channels of a latent noise map at the trunk's resolution (one cell per 8 * 2**down_blocks px), added to the
+    # residual blocks' input through a 1x1 conv (DCGAN init: small); 0 = none (the paper: variety from dropout only)
+    latent_channels: int = 0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -132,6 +135,9 @@ class DiscriminatorOptions:
     norm: Literal["batch", "instance", "none", "spectral"] = "batch"  # D's blocks (paper: BatchNorm); spectral = every conv spectrally normalised
     scores: Literal["patch", "position"] = "patch"  # one score per patch, or per 1/8-resolution position in it
     input_noise: float = 0.0  # std of Gaussian noise on D's inputs while training (instance noise); 0 = paper
+    # further discriminators of the same design on the tile average-pooled 2x, 4x, ... (pix2pixHD); the coarsest
+    # one's patch is the whole pooled tile, so it sees a whole tile's density with its conditions; 1 = the paper's
+    scales: int = 1
 
     @property
     def stride_px(self) -> int:
@@ -178,6 +184,13 @@ class Phase:
     # append them to validation.csv and keep the best as best.pt; 0 = never
     validate_every: int = 0
     snapshot_every: int = 0  # cGAN only: keep the networks every N steps as snapshots/step_NNNNNN.pt (for choosing later); 0 = never
+    # cGAN only: weight of pix2pixHD's feature matching in L_G (L1 between D's activations on the real tile and on
+    # G's, every block of every scale); 0 = the paper
+    feature_matching_weight: float = 0.0
+    # cGAN only: weight of the diversity-sensitive term (Yang et al. 2019): L_G -= weight * min(mean |G(F, z1) -
+    # G(F, z2)| / mean |z1 - z2|, diversity_cap); needs generator.latent_channels > 0; 0 = off
+    diversity_weight: float = 0.0
+    diversity_cap: float = 0.5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -235,10 +248,15 @@ class Profile:
                 raise StreetlibError(f"{where}: {phase}.optim.decay_from must be >= 0, got {p.optim.decay_from}")
             if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every, p.snapshot_every) < 0:
                 raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate/snapshot_every >= 0")
-            if p.l1_weight < 0 or p.cldice_weight < 0:
-                raise StreetlibError(f"{where}: {phase}.l1_weight and cldice_weight must be >= 0")
+            if min(p.l1_weight, p.cldice_weight, p.feature_matching_weight, p.diversity_weight) < 0 or p.diversity_cap <= 0:
+                raise StreetlibError(f"{where}: {phase}: l1, cldice, feature_matching and diversity weights must be >= 0, "
+                                     "diversity_cap > 0")
             if not 0 <= p.ema_decay < 1:
                 raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
+
+        if self.train_cgan.diversity_weight > 0 and self.generator.latent_channels < 1:
+            raise StreetlibError(f"{where}: train_cgan.diversity_weight needs generator.latent_channels >= 1 "
+                                 "(a term on two latent codes needs a latent code)")
 
     def replace(self, **changes: Any) -> Profile:
         return dataclasses.replace(self, **changes)

@@ -6,6 +6,8 @@ and the model card measure:
 
 - :func:`raster_scores`: one street raster through the default extraction, then
   the paper's five statistics and the extras of :mod:`streetlib.metrics`;
+- :func:`street_agreement`: how alike two layouts are (IoU with a tolerance), for the
+  sample-to-sample variety;
 - :func:`land_use_street_pixels`: street and land pixels per land-use class, so
   that a set of tiles gives street shares per class (on water, on parkland...);
 - :func:`validation_score`: a model's layouts for a set of tiles against the
@@ -76,6 +78,41 @@ def raster_scores(raster: np.ndarray, tile: Any, *, seed: int = 0, threshold: fl
     return row
 
 
+def street_agreement(first: np.ndarray, second: np.ndarray, *, tolerance_px: int = 1,
+                     threshold: float = STREET_THRESHOLD) -> float:
+    """IoU of two street rasters' street pixels, a pixel within ``tolerance_px`` of the other's counting as shared.
+
+    How alike two layouts are, with a street drawn one pixel aside still the same street:
+    shared = (pixels of the first within the tolerance of the second + the same the other way) / 2,
+    IoU = shared / (|first| + |second| - shared).
+
+    Parameters
+    ----------
+    first, second : uint8 (H, W), 0..255, street above ``threshold``
+    tolerance_px : Chebyshev distance in pixels (a (2 t + 1)-square dilation)
+
+    Returns
+    -------
+    float in [0, 1]: 1 for the same streets, 0 for streets nowhere near each other; NaN when
+    neither raster has a street pixel.
+
+    Examples
+    --------
+    >>> a = np.zeros((8, 8), np.uint8); a[3] = 255
+    >>> b = np.zeros((8, 8), np.uint8); b[4] = 255
+    >>> street_agreement(a, b), street_agreement(a, b, tolerance_px=0)
+    (1.0, 0.0)
+    """
+    from scipy.ndimage import binary_dilation
+
+    a, b = np.asarray(first) > threshold, np.asarray(second) > threshold
+    if not (a.any() or b.any()):
+        return math.nan
+    square = np.ones((2 * tolerance_px + 1,) * 2, bool)
+    shared = (np.count_nonzero(a & binary_dilation(b, square)) + np.count_nonzero(b & binary_dilation(a, square))) / 2
+    return float(shared / (a.sum() + b.sum() - shared))
+
+
 def land_use_street_pixels(raster: np.ndarray, landuse: np.ndarray, threshold: float = STREET_THRESHOLD) -> np.ndarray:
     """Per land-use code, (street pixels, all pixels) of one tile.
 
@@ -137,7 +174,7 @@ def validation_score(
     Parameters
     ----------
     synth : a :class:`streetlib.synthesize.Synthesizer`
-    tiles : :class:`streetlib.dataset.TileArrays` with real streets
+    tiles : :class:`streetlib.tileset.TileArrays` with real streets
     samples : layouts per tile (seeds ``seed + i``)
     dropout : test-time dropout; ``None``: the rate G was trained with
     real_rows : :func:`raster_scores` of the real tiles, if already computed (they do not

@@ -107,6 +107,18 @@ def region_uniform(seed: int, layer: int, shape: tuple[int, ...], offset: tuple[
     return (h ^ (h >> 15)).to(torch.float64) / float(2**31)
 
 
+def region_normal(seed: int, shape: tuple[int, ...], offset: tuple[int, int] = (0, 0)) -> torch.Tensor:
+    """N(0, 1) float32 numbers by region position, as :func:`region_uniform` (Box-Muller on two of its draws):
+    the latent code of a region's layout (:class:`streetlib.nn.blocks.LatentCode`)."""
+    u1 = region_uniform(seed, LATENT_STREAM, shape, offset).clamp_min(1e-12)
+    u2 = region_uniform(seed, LATENT_STREAM + 1, shape, offset)
+    return (torch.sqrt(-2.0 * torch.log(u1)) * torch.cos(2.0 * math.pi * u2)).to(torch.float32)
+
+
+#: region_uniform's layer numbers for the latent code: past any generator's dropout layers
+LATENT_STREAM = 1 << 12
+
+
 # --------------------------------------------------------------------------- local statistics
 
 
@@ -344,7 +356,9 @@ def generate_region(
             ]
         region.at((slice(0, height), slice(0, width)))
         maps = generator.condition_maps(features)
-        trunk = generator.trunk(features, maps)
+        latent = getattr(generator, "latent", None)
+        z = None if latent is None else region_normal(seed, (1, latent.channels, height // step_px, width // step_px))
+        trunk = generator.trunk(features, maps) if z is None else generator.trunk(features, maps, z)
 
         def head(wr: slice, wc: slice) -> torch.Tensor:
             window_maps = None if maps is None else maps[..., _scaled(wr, feature_scale), _scaled(wc, feature_scale)]

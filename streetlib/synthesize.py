@@ -14,7 +14,7 @@ statistics), masks come from a ``torch.Generator`` seeded by ``seed``, so the
 same seed gives the same samples (on CPU, bit for bit) and ``dropout=0`` gives
 n identical, deterministic samples. Nothing touches torch's global RNG.
 
-Conditions come as a :class:`~streetlib.dataset.TileArrays` (e.g.
+Conditions come as a :class:`~streetlib.tileset.TileArrays` (e.g.
 ``read_tile(...)``), a mapping with ``landuse``, ``population``,
 ``elevation`` (and optionally ``resolution_m``), or an already encoded float
 tensor (C, H, W). H and W need not be the training tile size: the encoder and
@@ -38,7 +38,7 @@ from streetlib.errors import StreetlibError
 from streetlib.nn import define_generator
 from streetlib.nn.autoencoder import SCALE, Encoder
 from streetlib.nn.generator import Generator
-from streetlib.nn.options import Profile
+from streetlib.profile import Profile
 
 #: the paper's default inference dropout rate
 PAPER_DROPOUT = 0.95
@@ -268,11 +268,11 @@ def read_conditions(path: str | Path, tile: str | None = None):
 
     Returns
     -------
-    :class:`~streetlib.dataset.TileArrays` (streets all 0 for a GeoTIFF).
+    :class:`~streetlib.tileset.TileArrays` (streets all 0 for a GeoTIFF).
     """
     import rasterio
 
-    from streetlib.dataset import TileArrays, load_manifest, read_tile
+    from streetlib.tileset import TileArrays, load_manifest, read_tile
 
     path = Path(path)
     if path.is_dir():

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from rasterio.transform import from_origin
 
-from streetlib.dataset import TileArrays, save_tiles
+from streetlib.dataset import save_tiles
 from streetlib.profile import (
     AutoencoderOptions,
     DiscriminatorOptions,
@@ -22,6 +22,7 @@ from streetlib.profile import (
     Phase,
     Profile,
 )
+from streetlib.tileset import TileArrays
 
 TILE_PX = 32
 CRS = "EPSG:32635"

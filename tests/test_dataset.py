@@ -10,17 +10,10 @@ import rasterio
 import torch
 
 from streetlib import legend
-from streetlib.dataset import (
-    MANIFEST,
-    TileDataset,
-    augment_array,
-    build_dataset,
-    load_manifest,
-    read_tile,
-    spatial_split,
-)
+from streetlib.dataset import build_dataset, spatial_split
 from streetlib.errors import StreetlibError
 from streetlib.recipe import load_recipe
+from streetlib.tileset import MANIFEST, TileDataset, augment_array, load_manifest, read_tile
 
 
 def test_sample_manifest_describes_every_tile(sample_dataset):

@@ -89,7 +89,7 @@ class _CopySynth:
 @pytest.fixture(scope="module")
 def real_region(sample_dataset):
     """A 128 x 128 px region of real Helsinki streets, carried in the population band."""
-    from streetlib.dataset import load_manifest, read_tile
+    from streetlib.tileset import load_manifest, read_tile
 
     manifest = load_manifest(sample_dataset)
     tile = read_tile(sample_dataset, manifest["tiles"][0]["id"], manifest)
@@ -124,7 +124,8 @@ def test_a_2x2_tile_region_stitches_without_border_artefacts(real_region):
         )
 
 
-def _random_synth(tile_size_px: int = 64, norm: str = "instance", conditioning: str = "input") -> Synthesizer:
+def _random_synth(tile_size_px: int = 64, norm: str = "instance", conditioning: str = "input",
+                  latent_channels: int = 0) -> Synthesizer:
     """The sample profile's networks (G with six residual blocks), random weights.
 
     Conv weights ~ N(0, 1/fan-in): with the training init (N(0, 0.02)) and BatchNorm's
@@ -132,7 +133,7 @@ def _random_synth(tile_size_px: int = 64, norm: str = "instance", conditioning: 
     everywhere, and a comparison of tilings would compare zeros.
     """
     profile = load_profile("configs/sample.yaml")
-    options = dataclasses.replace(profile.generator, norm=norm, conditioning=conditioning)
+    options = dataclasses.replace(profile.generator, norm=norm, conditioning=conditioning, latent_channels=latent_channels)
     profile = profile.replace(tile_size_px=tile_size_px, generator=options)
     torch.manual_seed(0)
     encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, tile_size_px).encoder.eval()
@@ -143,7 +144,7 @@ def _random_synth(tile_size_px: int = 64, norm: str = "instance", conditioning: 
     return Synthesizer(encoder, generator, profile, torch.device("cpu"), Path("random"))
 
 
-def _raw_region(synth: Synthesizer, region: RegionConditions, *, dropout: float, core_px: int) -> np.ndarray:
+def _raw_region(synth: Synthesizer, region: RegionConditions, *, dropout: float, core_px: int, seed: int = 0) -> np.ndarray:
     """G's float output over a region computed in tiles of ``core_px`` (before rounding to uint8)."""
     from streetlib.design import encode_region
     from streetlib.nn.autoencoder import SCALE
@@ -152,7 +153,7 @@ def _raw_region(synth: Synthesizer, region: RegionConditions, *, dropout: float,
     rows, cols = region.shape
     out = generate_region(
         synth.encoder, synth.generator, encode_region(synth, region), tile_px=synth.profile.tile_size_px,
-        step_px=synth.step_px, feature_scale=SCALE, rate=dropout, core_px=core_px, raw=True,
+        step_px=synth.step_px, feature_scale=SCALE, rate=dropout, core_px=core_px, raw=True, seed=seed,
     )
     return out[:rows, :cols]
 
@@ -178,6 +179,15 @@ def test_a_real_generator_tile_by_tile_equals_one_pass(real_region, norm, dropou
         np.testing.assert_allclose(tiled, one_pass, rtol=0, atol=TILING_ATOL)
     rounded = synthesize_region(synth, region, n=1, dropout=dropout, core_px=32, progress=False)[0]
     assert rounded.shape == one_pass.shape and rounded.dtype == np.uint8
+
+
+def test_a_latent_code_is_drawn_by_region_position_and_seed(real_region):
+    synth = _random_synth(64, "instance", "spade", latent_channels=4)
+    region = dataclasses.replace(real_region, **{b: getattr(real_region, b)[:, :112] for b in ("landuse", "population", "elevation")})
+    one_pass = _raw_region(synth, region, dropout=0.0, core_px=128)
+    np.testing.assert_allclose(_raw_region(synth, region, dropout=0.0, core_px=32), one_pass, rtol=0, atol=TILING_ATOL)
+    other_seed = _raw_region(synth, region, dropout=0.0, core_px=128, seed=1)
+    assert np.abs(other_seed - one_pass).max() > 100 * TILING_ATOL  # without dropout, the code alone varies it
 
 
 def test_regions_smaller_than_a_tile_or_off_the_step_come_back_on_their_grid(real_region):

@@ -22,10 +22,11 @@ from rasterio.transform import from_origin
 
 from streetlib import legend
 from streetlib.cli import main
-from streetlib.dataset import build_dataset, read_tile
+from streetlib.dataset import build_dataset
 from streetlib.errors import StreetlibError
 from streetlib.recipe import RemoteFile, load_recipe
 from streetlib.sources.download import FetchOptions, cache_path, download, fetch
+from streetlib.tileset import read_tile
 from tests.conftest import pyrosm_file
 
 # Kouvola, the extent of pyrosm's test.osm.pbf

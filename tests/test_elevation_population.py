@@ -82,8 +82,9 @@ def test_census_density_is_persons_per_square_kilometre(tmp_path):
 
 
 def test_recipe_with_census_and_dem_records_them_in_the_manifest(tmp_path, tiny_osm_xml):
-    from streetlib.dataset import build_dataset, read_tile
+    from streetlib.dataset import build_dataset
     from streetlib.recipe import load_recipe
+    from streetlib.tileset import read_tile
 
     _ramp_geotiff(tmp_path / "dem.tif")
     gpd.GeoDataFrame({"Person": [1000]}, geometry=[shapely.box(24.93, 60.16, 24.97, 60.18)], crs="EPSG:4326").to_file(

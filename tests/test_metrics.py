@@ -243,6 +243,30 @@ def test_orientation_entropy_matches_osmnx():
         ox.bearing.orientation_entropy(ref, weight="length"))
 
 
+def test_circuity_matches_osmnx_and_counts_a_loop_as_length_without_distance():
+    import osmnx as ox
+
+    G = random_planar(2, n=30)
+    for u, v, data in G.edges(data=True):
+        data["length"] *= 1.0 + 0.1 * ((u + v) % 3)  # curved streets: longer than their chords
+    ref = nx.MultiGraph(G)
+    ref.graph["crs"] = "EPSG:32633"
+    assert M.circuity(G) == pytest.approx(ox.stats.circuity_avg(ref), rel=1e-12)
+    assert M.circuity(G) > 1.0
+    square = street_graph({0: (0, 0), 1: (100, 0)}, [(0, 1)])
+    assert M.circuity(square) == pytest.approx(1.0)
+    square.add_edge(1, 1, length=300.0)  # a round loop on the street's end
+    assert M.circuity(square) == pytest.approx(4.0)
+
+
+def test_city_blocks_leave_out_small_loops():
+    # a 100 m x 100 m block (1 ha) beside a 40 m x 40 m one (0.16 ha)
+    coords = {0: (0, 0), 1: (100, 0), 2: (100, 100), 3: (0, 100), 4: (140, 0), 5: (140, 40), 6: (100, 40)}
+    G = street_graph(coords, [(0, 1), (1, 2), (2, 3), (3, 0), (1, 4), (4, 5), (5, 6), (6, 1)])
+    extras = M.layout_extras(G)
+    assert extras["block_count"] == 2 and extras["city_block_count"] == 1
+
+
 # ----------------------------------------------------------------------------- behaviours users rely on
 
 

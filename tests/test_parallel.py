@@ -9,9 +9,10 @@ import pytest
 
 from streetlib import parallel
 from streetlib.cli import main
-from streetlib.dataset import BANDS, build_dataset, load_manifest, read_tile
+from streetlib.dataset import build_dataset
 from streetlib.errors import StreetlibError
 from streetlib.recipe import load_recipe
+from streetlib.tileset import BANDS, load_manifest, read_tile
 from tests.conftest import REPO
 
 SAMPLE = REPO / "data_recipes" / "sample.yaml"

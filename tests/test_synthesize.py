@@ -6,7 +6,6 @@ import rasterio
 import torch
 from synthesis_fixtures import make_dataset, tiny_profile
 
-from streetlib.dataset import read_tile
 from streetlib.encoding import target_to_streets
 from streetlib.errors import StreetlibError
 from streetlib.synthesize import (
@@ -17,6 +16,7 @@ from streetlib.synthesize import (
     synthesize,
     write_conditions,
 )
+from streetlib.tileset import read_tile
 from streetlib.train import train_autoencoder, train_cgan
 
 

@@ -389,3 +389,55 @@ def test_a_resume_with_a_changed_schedule_follows_the_profile(trained, tmp_path)
     result = train_cgan(changed, resume=True, progress=False)
     lrs = read_losses(result.losses)["lr"].tolist()
     assert lrs == pytest.approx([2e-4 * (28 - s) / 8 for s in range(24, 28)], rel=1e-5)
+
+
+def test_a_network_with_new_parts_starts_from_a_trained_one_at_its_step(trained, tmp_path):
+    from streetlib.synthesize import load_synthesizer
+
+    profile, _, gan = trained
+    bigger = profile.replace(
+        run=str(tmp_path / "bigger"),
+        generator=dataclasses.replace(profile.generator, latent_channels=2),
+        discriminator=dataclasses.replace(profile.discriminator, scales=2),
+        train_cgan=dataclasses.replace(profile.train_cgan, steps=43, feature_matching_weight=1.0,
+                                       diversity_weight=1.0, diversity_cap=0.5),
+    )
+    result = train_cgan(bigger, init_from=gan.last, progress=False)
+    losses = read_losses(result.losses)
+    assert losses["step"].tolist() == [41, 42, 43]
+    assert (losses["feature_matching"] > 0).all() and (losses["diversity"] >= 0).all()
+    before, after = load_checkpoint(gan.last)["models"], load_checkpoint(result.last)["models"]
+    assert torch.equal(before["encoder"]["input.0.weight"], after["encoder"]["input.0.weight"])  # the same frozen A
+    assert any(k.startswith("coarse.") for k in after["discriminator"]) and "latent.project.weight" in after["generator"]
+    # a latent code makes two seeds' layouts of one condition set differ even without dropout
+    synth = load_synthesizer(result.last)
+    from streetlib.tileset import load_manifest, read_tile, tile_ids
+
+    tile = read_tile(profile.data, tile_ids(load_manifest(profile.data), "test")[0])
+    first = synth.generate(tile, n=1, dropout=0.0, seed=0)
+    assert torch.equal(first, synth.generate(tile, n=1, dropout=0.0, seed=0))
+    assert not torch.equal(first, synth.generate(tile, n=1, dropout=0.0, seed=1))
+    # the paper's G cannot start from one with a latent code: its weights have a part it lacks
+    with pytest.raises(StreetlibError, match="latent.project.weight is not in this architecture"):
+        train_cgan(profile.replace(run=str(tmp_path / "smaller")), init_from=result.last, progress=False)
+
+
+def test_diversity_term_needs_a_latent_code(data, tmp_path):
+    profile = tiny_profile(data, tmp_path / "run")
+    with pytest.raises(StreetlibError, match="diversity_weight needs generator.latent_channels"):
+        profile.replace(train_cgan=dataclasses.replace(profile.train_cgan, diversity_weight=1.0))
+
+
+def test_feature_matching_and_diversity_by_hand():
+    from streetlib.train.losses import diversity_ratio, feature_matching_loss
+
+    real, fake = torch.zeros(2, 3, 4, 4), torch.full((2, 3, 4, 4), 0.5)
+    coarse_real, coarse_fake = torch.ones(2, 1, 2, 2), torch.full((2, 1, 2, 2), 2.0)
+    # scale 0: |0.5 - 0| = 0.5; scale 1: |2 - 1| = 1; mean over the two blocks
+    assert feature_matching_loss([[torch.cat([real, fake])], [torch.cat([coarse_real, coarse_fake])]]).item() == \
+        pytest.approx(0.75)
+    a, b = -torch.ones(1, 1, 4, 4), -torch.ones(1, 1, 4, 4)
+    b[..., :2, :] = 1.0  # half the pixels move by 2: mean |a - b| = 1
+    z1, z2 = torch.zeros(1, 2, 2, 2), torch.full((1, 2, 2, 2), 4.0)
+    assert diversity_ratio(a, b, z1, z2).item() == pytest.approx(0.25)
+    assert diversity_ratio(a, a, z1, z2).item() == 0.0  # a G that ignores z

@@ -1,4 +1,4 @@
-"""``streetlib data build RECIPE --out DIR``, ``data download RECIPE`` and ``data show DIR``."""
+"""``streetlib data build RECIPE --out DIR``, ``data download RECIPE``, ``data pack DIR --out FILE.npz`` and ``data show DIR``."""
 
 from __future__ import annotations
 
@@ -38,6 +38,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     download.add_argument("--quiet", action="store_true", help="no progress bars")
     _add_source_options(download)
     download.set_defaults(func=run_download)
+
+    pack = commands.add_parser("pack", help="pack a dataset's training tiles into one compressed file for another machine")
+    pack.add_argument("dataset", help="dataset directory (has manifest.json)")
+    pack.add_argument("--out", required=True, help="the packed file, ending in .npz")
+    pack.add_argument("--splits", nargs="+", default=["train", "val"], help="splits to keep (default: train val)")
+    pack.add_argument("--coarse-px", type=_positive_int, default=4,
+                      help="population and elevation kept at one value per N x N px (default 4)")
+    pack.set_defaults(func=run_pack)
 
     show = commands.add_parser("show", help="figure of a few tiles of a dataset")
     show.add_argument("dataset", help="dataset directory (has manifest.json)")
@@ -124,6 +132,15 @@ def run_download(args: argparse.Namespace) -> int:
         print(f"{kind:10s} {seen[source.url]}")
     total = sum(Path(p).stat().st_size for p in seen.values())
     print(f"{len(seen)} files, {total / 2**20:.1f} MiB, ready for `streetlib data build {args.recipe}`")
+    return 0
+
+
+def run_pack(args: argparse.Namespace) -> int:
+    from streetlib.tileset import load_manifest, pack_dataset
+
+    out = pack_dataset(args.dataset, args.out, splits=tuple(args.splits), coarse_px=args.coarse_px)
+    tiles = len(load_manifest(out)["tiles"])
+    print(f"{tiles} tiles ({', '.join(args.splits)}) in {out.stat().st_size / 2**20:.1f} MiB -> {out}")
     return 0
 
 

@@ -36,9 +36,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import matplotlib.pyplot as plt
 
-    from streetlib.dataset import read_tile
     from streetlib.plot import plot_samples, save_figure
     from streetlib.synthesize import load_synthesizer, pairwise_disagreement, read_conditions, write_samples
+    from streetlib.tileset import read_tile
 
     synth = load_synthesizer(args.checkpoint or args.model, device=args.device)
     if args.tile:

@@ -19,6 +19,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--resume", action="store_true", help="continue from <run>/<phase>/last.pt")
     parser.add_argument("--steps", type=int, help="total steps of the phase (default: the profile's)")
     parser.add_argument("--autoencoder", help="cgan only: autoencoder checkpoint (default <run>/autoencoder/best.pt)")
+    parser.add_argument("--init-from", help="cgan only: start from this cGAN checkpoint's networks where the profile's "
+                        "have the same parts (new parts start fresh), at its step")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
 
@@ -33,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     if args.phase == "autoencoder":
         result = train_autoencoder(profile, **common)
     else:
-        result = train_cgan(profile, autoencoder=args.autoencoder, **common)
+        result = train_cgan(profile, autoencoder=args.autoencoder, init_from=args.init_from, **common)
     import os
 
     if int(os.environ.get("RANK", "0")) == 0:

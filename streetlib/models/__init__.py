@@ -75,7 +75,7 @@ def write_test_tiles(data_dir: str | Path, out: str | Path, *, n: int = 16, spli
     import shapely
 
     from streetlib.atomic import atomic_path
-    from streetlib.dataset import load_manifest, read_tile
+    from streetlib.tileset import load_manifest, read_tile
 
     manifest = load_manifest(data_dir)
     records = [t for t in manifest["tiles"] if t["split"] == split and t["street_fraction"] >= 0.05]
@@ -110,11 +110,11 @@ def write_test_tiles(data_dir: str | Path, out: str | Path, *, n: int = 16, spli
 
 def load_test_tiles(name: str = DEFAULT_MODEL):
     """The tiles bundled with a shipped model (:func:`write_test_tiles`), as
-    :class:`streetlib.dataset.TileArrays` with their area in ``id`` (``area/tile``)."""
+    :class:`streetlib.tileset.TileArrays` with their area in ``id`` (``area/tile``)."""
     import numpy as np
     from rasterio.transform import Affine
 
-    from streetlib.dataset import TileArrays
+    from streetlib.tileset import TileArrays
 
     path = bundled_tiles_path(name)
     if not path.is_file():

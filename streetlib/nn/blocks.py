@@ -7,6 +7,7 @@ residual blocks with a dropout layer (its Fig. 2c). Blocks here:
 - :class:`DownBlock`: a stride-2 ConvNormAct (halves H and W)
 - :class:`UpBlock`: nearest x2 upsampling -> ConvNormAct -> dropout
 - :class:`ResBlock`: x + (ConvNormAct -> dropout -> conv -> BN)(x)
+- :class:`LatentCode`: a noise map at the trunk's resolution, added through a 1x1 conv
 - :class:`ControlledDropout`: the dropout layer of the last two, whose rate
   and on/off state synthesis can change after training.
 - :class:`ConditionMaps`, :class:`SPADE`, :class:`SPADEResBlock`,
@@ -67,6 +68,36 @@ class ControlledDropout(nn.Module):
 
     def extra_repr(self) -> str:
         return f"p={self.p}"
+
+
+class LatentCode(nn.Module):
+    """A latent noise map z, (B, ``channels``, h, w) at the trunk's resolution, added to the trunk's features
+    through a 1x1 conv: ``x + project(z)``.
+
+    One cell of z stands for 8 * 2**down_blocks px of the tile (160 m for the world profile), so z
+    reaches what the residual blocks compose, not only the texture the upsampling blocks add
+    (per-pixel noise at full resolution changes fine detail only, StyleGAN's finding). z is drawn
+    from N(0, 1): from torch's global RNG in training, from ``generator`` when
+    :meth:`~streetlib.nn.generator.Generator.sampling` sets one, or by ``codes(shape)`` when set
+    (codes by region position, :mod:`streetlib.regions`).
+    """
+
+    def __init__(self, channels: int, features: int):
+        super().__init__()
+        self.channels = channels
+        self.project = nn.Conv2d(channels, features, 1)
+        self.generator: torch.Generator | None = None
+        self.codes: Callable[[tuple[int, ...]], torch.Tensor] | None = None
+
+    def draw(self, x: torch.Tensor) -> torch.Tensor:
+        """A code for the trunk features ``x`` (B, C, h, w): (B, channels, h, w), x's dtype and device."""
+        shape = (x.shape[0], self.channels, *x.shape[-2:])
+        if self.codes is not None:
+            return self.codes(shape).to(device=x.device, dtype=x.dtype)
+        return torch.randn(shape, generator=self.generator, device=x.device).to(x.dtype)
+
+    def forward(self, x: torch.Tensor, z: torch.Tensor | None = None) -> torch.Tensor:
+        return x + self.project(self.draw(x) if z is None else z.to(x.dtype))
 
 
 class ConvNormAct(nn.Sequential):

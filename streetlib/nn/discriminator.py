@@ -19,6 +19,16 @@ dropout, and a 1-channel conv averaged over the patch gives its score
 sigmoid: the least-squares losses take raw scores. LeakyReLU(0.2) and no
 normalisation on the first layer follow DCGAN.
 
+Scales (``DiscriminatorOptions.scales`` > 1, ours; pix2pixHD's multi-scale
+discriminator): ``coarse`` holds discriminators of the same design for the
+tile and F_s average-pooled 2x, 4x, ...; their patch is ``patch_px`` or the
+whole pooled tile, whichever is smaller. A 64 px patch of a 128 px tile cannot
+tell a few smooth curves on dense housing from real streets there; the
+coarsest scale sees the whole tile's density beside its conditions.
+``forward(..., everything=True)`` returns every scale's scores with the
+activations that feature matching compares; the plain ``forward`` is the
+finest scale alone, the paper's D.
+
 Why dropout only in the head: with dropout 0.5 after every block as well as
 the generator's own dropout, the generator got no usable gradient at our
 widths (it stayed at flat blobs on the sample data and could not learn even a
@@ -27,7 +37,10 @@ regular grid on a toy set); the paper gives the rate, not the placement.
 
 from __future__ import annotations
 
+import dataclasses
+
 import torch
+import torch.nn.functional as F
 from torch import nn
 from torch.nn.utils.parametrizations import spectral_norm
 
@@ -47,9 +60,10 @@ class Discriminator(nn.Module):
     normalisation of every convolution (Miyato et al. 2018: bounds D's Lipschitz constant, so D
     cannot outrun G on a small training set)."""
 
-    def __init__(self, feature_channels: int, options: DiscriminatorOptions, tile_size_px: int):
+    def __init__(self, feature_channels: int, options: DiscriminatorOptions, tile_size_px: int, *, check: bool = True):
         super().__init__()
-        check_discriminator(options, tile_size_px)
+        if check:  # a coarse scale's pooled tile is checked with the whole (check_discriminator)
+            check_discriminator(options, tile_size_px)
         self.patch_px = options.patch_px
         self.stride_px = options.stride_px
         self.scores = options.scores
@@ -73,14 +87,36 @@ class Discriminator(nn.Module):
             for module in self.modules():
                 if isinstance(module, nn.Conv2d):
                     spectral_norm(module)
+        coarse = [dataclasses.replace(options, scales=1, patch_px=min(options.patch_px, tile_size_px // 2**k),
+                                      patch_stride_px=0) for k in range(1, options.scales)]
+        self.coarse = nn.ModuleList(Discriminator(feature_channels, o, tile_size_px // 2**k, check=False)
+                                    for k, o in enumerate(coarse, 1)) if coarse else None
 
-    def forward(self, y: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
+    def forward(self, y: torch.Tensor, features: torch.Tensor, everything: bool = False):
+        """The finest scale's scores; with ``everything``, a list with one (scores, activations) per scale,
+        finest first, ``activations`` the output of every block (for feature matching)."""
+        if not everything:
+            return self._judge(y, features, None)
+        out = [(self._judge(y, features, kept := []), kept)]
+        for k, scale in enumerate(self.coarse or [], 1):
+            out.append((scale._judge(F.avg_pool2d(y, 2**k), F.avg_pool2d(features, 2**k), kept := []), kept))
+        return out
+
+    def _judge(self, y: torch.Tensor, features: torch.Tensor, kept: list[torch.Tensor] | None) -> torch.Tensor:
         b, _, s, _ = y.shape
         p, stride = self.patch_px, self.stride_px
         n = (s - p) // stride + 1
-        h = self.down(to_patches(y, p, stride))
+        h = to_patches(y, p, stride)
+        for block in self.down:
+            h = block(h)
+            if kept is not None:
+                kept.append(h)
         h = torch.cat([h, to_patches(features, p // SCALE, stride // SCALE)], dim=1)
-        h = self.head(h)  # (B * n * n, 1, P/8, P/8)
+        for layer in self.head:
+            h = layer(h)
+            if kept is not None and isinstance(layer, ConvNormAct):
+                kept.append(h)
+        # h: (B * n * n, 1, P/8, P/8)
         if self.scores == "patch":
             return h.mean(dim=(2, 3)).reshape(b, n, n, 1).permute(0, 3, 1, 2)
         return from_patches(h, b, n)
@@ -117,6 +153,12 @@ def check_discriminator(options: DiscriminatorOptions, tile_size_px: int) -> Non
         )
     if stride != p and options.scores == "position":
         raise StreetlibError("discriminator: scores 'position' needs non-overlapping patches (patch_stride_px 0)")
+    coarsest = tile_size_px // 2 ** (options.scales - 1) if options.scales >= 1 else 0
+    if options.scales < 1 or coarsest < 2 * SCALE or coarsest % SCALE:
+        raise StreetlibError(
+            f"discriminator: scales must be >= 1 and leave the coarsest pooled tile ({tile_size_px} px / "
+            f"2**(scales - 1)) a multiple of {SCALE} and at least {2 * SCALE} px, got {options.scales}"
+        )
     if not 0.0 <= options.dropout < 1.0 or options.head_blocks < 0 or min(options.width, options.max_width) < 1:
         raise StreetlibError(f"discriminator: dropout must be in [0, 1), head_blocks >= 0, widths >= 1, got {options}")
 

@@ -1,4 +1,4 @@
-"""Generator G: F_s (C_f x S/8 x S/8) -> street raster (1 x S x S) in [-1, 1]. No noise input.
+"""Generator G: F_s (C_f x S/8 x S/8) [+ a latent code z] -> street raster (1 x S x S) in [-1, 1].
 
 Paper ("Generator"): input layer, downsampling blocks, residual blocks,
 upsampling blocks, output layer; dropout in six residual blocks (high-level
@@ -20,6 +20,12 @@ from condition maps computed once at F_s's resolution (:meth:`Generator.conditio
 With instance norm, ``input`` cannot tell two tiles apart whose conditions are
 uniform (all water, all dense housing): the first normalisation subtracts the
 level that distinguishes them.
+
+Latent code (``GeneratorOptions.latent_channels`` > 0, ours): a noise map z at
+the trunk's resolution enters the residual blocks' input
+(:class:`~streetlib.nn.blocks.LatentCode`), so that one set of conditions can
+give layouts of different composition. Without it (the paper, and 0 by
+default) variety comes from dropout alone.
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ from streetlib.nn.blocks import (
     ControlledDropout,
     ConvNormAct,
     DownBlock,
+    LatentCode,
     ResBlock,
     SPADEResBlock,
     SPADEUpBlock,
@@ -71,6 +78,7 @@ class Generator(nn.Module):
         self.spade = options.conditioning == "spade"
         self.input = ConvNormAct(feature_channels, w[0], 7, norm=norm)
         self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1], norm=norm) for i in range(d)))
+        self.latent = LatentCode(options.latent_channels, w[-1]) if options.latent_channels else None
         if self.spade:
             hidden = options.condition_channels
             self.conditions = ConditionMaps(feature_channels, hidden)
@@ -88,17 +96,30 @@ class Generator(nn.Module):
         self.structure_blocks = tuple(f"res{i}" for i in sorted(options.dropout_res_blocks))
         self.texture_blocks = tuple(f"up{i}" for i in sorted(options.dropout_up_blocks))
 
-    def forward(self, f: torch.Tensor) -> torch.Tensor:
+    def forward(self, f: torch.Tensor, z: torch.Tensor | None = None) -> torch.Tensor:
+        """``z``: the latent code (:meth:`draw_latent`); ``None`` draws one (ignored without a latent code)."""
         h = self.condition_maps(f)
-        return self.head(self.trunk(f, h), h)
+        return self.head(self.trunk(f, h, z), h)
+
+    def draw_latent(self, f: torch.Tensor) -> torch.Tensor | None:
+        """A latent code for F_s ``f``: (B, latent_channels, S/step, S/step), step = 8 * 2**down_blocks;
+        ``None`` for a generator without one."""
+        if self.latent is None:
+            return None
+        size = (f.shape[-2] // 2 ** len(self.down), f.shape[-1] // 2 ** len(self.down))
+        return self.latent.draw(f.new_empty((f.shape[0], 1, *size)))
 
     def condition_maps(self, f: torch.Tensor) -> torch.Tensor | None:
         """F_s -> the maps every SPADE layer reads, (B, condition_channels, S/8, S/8); ``None`` without SPADE."""
         return self.conditions(f) if self.spade else None
 
-    def trunk(self, f: torch.Tensor, h: torch.Tensor | None = None) -> torch.Tensor:
-        """F_s -> the residual blocks' output, (B, max width, S/step, S/step); step = 8 * 2**down_blocks."""
+    def trunk(self, f: torch.Tensor, h: torch.Tensor | None = None, z: torch.Tensor | None = None) -> torch.Tensor:
+        """F_s -> the residual blocks' output, (B, max width, S/step, S/step); step = 8 * 2**down_blocks.
+
+        ``z``: the latent code, as :meth:`forward`."""
         x = self.down(self.input(f))
+        if self.latent is not None:
+            x = self.latent(x, z)
         if not self.spade:
             return self.res(x)
         for block in self.res:
@@ -160,8 +181,8 @@ class Generator(nn.Module):
         self, rate: float, where: str | Sequence[str] = "all", generator: torch.Generator | None = None
     ) -> Iterator[Generator]:
         """Inference with dropout kept on: eval mode (BatchNorm uses its running statistics), and
-        dropout of rate ``rate`` in the blocks ``where`` only (rate 0 elsewhere), masks drawn from
-        ``generator``. Restores the previous mode and rates on exit."""
+        dropout of rate ``rate`` in the blocks ``where`` only (rate 0 elsewhere), masks (and the
+        latent code, where G has one) drawn from ``generator``. Restores the previous mode and rates on exit."""
         if not 0.0 <= rate < 1.0:
             raise StreetlibError(f"dropout rate must be in [0, 1), got {rate}")
         chosen = set(self.resolve_blocks(where))
@@ -169,6 +190,8 @@ class Generator(nn.Module):
         saved = {name: (layer.p, layer.forced, layer.generator) for name, layer in layers.items()}
         was_training = self.training
         self.eval()
+        if self.latent is not None:
+            self.latent.generator = generator
         try:
             for name, layer in layers.items():
                 layer.p = rate if name in chosen else 0.0
@@ -178,6 +201,8 @@ class Generator(nn.Module):
         finally:
             for name, layer in layers.items():
                 layer.p, layer.forced, layer.generator = saved[name]
+            if self.latent is not None:
+                self.latent.generator = None
             self.train(was_training)
 
 
@@ -202,6 +227,8 @@ def check_generator(options: GeneratorOptions, tile_size_px: int) -> None:
         raise StreetlibError(f"generator: dropout_up_blocks {bad} out of range 0..{n_up - 1} ({n_up} upsampling blocks)")
     if not 0.0 <= options.train_dropout < 1.0:
         raise StreetlibError(f"generator: train_dropout must be in [0, 1), got {options.train_dropout}")
+    if options.latent_channels < 0:
+        raise StreetlibError(f"generator: latent_channels must be >= 0 (0: no latent code), got {options.latent_channels}")
     if options.conditioning not in ("input", "spade") or options.condition_channels < 1:
         raise StreetlibError(
             f"generator: conditioning must be input or spade and condition_channels >= 1, got "

@@ -28,21 +28,22 @@ import torch
 from torch import nn
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
-from streetlib.dataset import load_manifest
 from streetlib.encoding import target_to_streets
 from streetlib.errors import StreetlibError
-from streetlib.metrics import PAPER_METRICS
 from streetlib.nn import define_autoencoder, define_discriminator, define_generator
 from streetlib.nn.generator import Generator
-from streetlib.profile import DiscriminatorOptions, Profile, profile_to_dict
+from streetlib.profile import DiscriminatorOptions, Profile, architecture, profile_to_dict
+from streetlib.tileset import load_manifest
 from streetlib.train.checkpoint import (
     AUTOENCODER,
     CGAN,
     CHECKPOINT_FORMAT,
     check_same_architecture,
+    checkpoint_profile,
     freeze,
     load_checkpoint,
     load_encoder,
+    load_matching,
     load_weights,
     rng_state,
     save_checkpoint,
@@ -64,7 +65,13 @@ from streetlib.train.loop import (
     seed_everything,
     write_config,
 )
-from streetlib.train.losses import cldice_loss, lsgan_discriminator_loss, lsgan_generator_loss
+from streetlib.train.losses import (
+    cldice_loss,
+    diversity_ratio,
+    feature_matching_loss,
+    lsgan_discriminator_loss,
+    lsgan_generator_loss,
+)
 
 
 def train_cgan(
@@ -76,6 +83,7 @@ def train_cgan(
     resume: bool = False,
     steps: int | None = None,
     autoencoder: str | Path | None = None,
+    init_from: str | Path | None = None,
     progress: bool = True,
     discriminator: Callable[[int, DiscriminatorOptions, int], nn.Module] = define_discriminator,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
@@ -93,6 +101,10 @@ def train_cgan(
     config, data, run, device, resume, steps, progress : as :func:`train_autoencoder`
     autoencoder : checkpoint of A (default ``<run>/autoencoder/best.pt``); its
         encoding and autoencoder options must match the profile's
+    init_from : a cGAN checkpoint to start from instead of A alone: its encoder, and its G, G's
+        average and D wherever the profile's networks have the same parts
+        (:func:`~streetlib.train.checkpoint.load_matching`; new parts such as a latent code or
+        coarser D scales start fresh), at its step with fresh optimizers; ignored on ``resume``
     discriminator : builds D from (feature channels, the profile's discriminator options, tile
         size); default the PatchGAN of :mod:`streetlib.nn.discriminator`
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); a variant
@@ -105,10 +117,10 @@ def train_cgan(
     profile, data_dir, run_dir = resolve_run(as_profile(config), data, run, device, steps, CGAN)
     with process_group(profile.device) as process, cpu_threads(profile, process):
         return _train_cgan(profile, profile.train_cgan, data_dir, run_dir, process, resume, progress, autoencoder,
-                           discriminator, generator_loss)
+                           init_from, discriminator, generator_loss)
 
 
-def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, autoencoder, define_d,
+def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, autoencoder, init_from, define_d,
                 generator_loss) -> TrainResult:
     started = time.perf_counter()
     out = run_dir / CGAN
@@ -118,11 +130,25 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     seed_everything(profile.seed)
     generator = define_generator(profile.autoencoder.feature_channels, profile.generator, profile.tile_size_px)
     discriminator = define_d(profile.autoencoder.feature_channels, profile.discriminator, profile.tile_size_px)
+    if phase.diversity_weight > 0 and process.world > 1:
+        raise StreetlibError("train_cgan.diversity_weight runs a second G forward per step, which "
+                             "DistributedDataParallel does not allow; train it in one process")
     payload = load_checkpoint(last, kind=CGAN) if resume else None
+    start = load_checkpoint(init_from, kind=CGAN) if init_from and payload is None else None
     if payload is not None:
         check_same_architecture(profile, payload, last)
         encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
         load_weights(encoder, payload["models"]["encoder"], path=last, name="encoder")
+        freeze(encoder)
+    elif start is not None:
+        theirs = architecture(checkpoint_profile(start, init_from))
+        ours = architecture(profile)
+        for key in ("tile_size_px", "encoding", "autoencoder"):
+            if theirs[key] != ours[key]:
+                raise StreetlibError(f"--init-from {init_from} was trained with a different {key} than profile "
+                                     f"{profile.name}; start from a checkpoint of the same encoder")
+        encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
+        load_weights(encoder, start["models"]["encoder"], path=init_from, name="encoder")
         freeze(encoder)
     else:
         ae_path = Path(autoencoder or run_dir / AUTOENCODER / "best.pt")
@@ -160,6 +186,20 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         state.step, state.seconds0 = int(payload["step"]), float(payload["extra"]["seconds"])
         best_score = float(payload["extra"].get("best_score", math.inf))
         set_rng_state(payload["rng"])
+    elif start is not None:
+        models = start["models"]
+        new = load_matching(generator, models["generator"], path=init_from, name="generator")
+        if average is not None:
+            load_matching(average.module, models.get("generator_ema", models["generator"]), path=init_from,
+                          name="generator_ema")
+            average.n_averaged.fill_(int(start["extra"].get("ema_updates", 1)))
+        new += load_matching(discriminator, models["discriminator"], path=init_from, name="discriminator")
+        if new and process.main:
+            parts = sorted({key.split(".")[0] for key in new})
+            print(f"started from {init_from} at step {start['step']}; new, freshly initialised: {', '.join(parts)}")
+        fast_forward(sched_g, int(start["step"]))
+        fast_forward(sched_d, int(start["step"]))
+        state.step, state.seconds0 = int(start["step"]), float(start["extra"].get("seconds", 0.0))
     if process.rank > 0:
         seed_everything(profile.seed + 7919 * process.rank + state.step)
     shown = heldout_batch(profile, data_dir, profile.loader.select_split, profile.loader.sample_tiles) if process.main else None
@@ -168,8 +208,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     if process.main:
         write_config(out, profile)
         columns = ["step", "seconds", "lr", "loss_d", "loss_g", "d_real", "d_fake", "l1"]
-        if phase.cldice_weight > 0:
-            columns.append("cldice")
+        columns += [name for name, weight in (("cldice", phase.cldice_weight), ("feature_matching",
+                    phase.feature_matching_weight), ("diversity", phase.diversity_weight)) if weight > 0]
         log = LossLog(out / "losses.csv", columns, resume_step=state.step if resume else None)
     validation = Validation(profile, data_dir, out, resume_step=state.step if resume else None) \
         if process.main and phase.validate_every else None
@@ -193,8 +233,10 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         cond = batch["condition"].to(device, non_blocking=True).contiguous(memory_format=fmt)
         real = batch["target"].to(device, non_blocking=True).contiguous(memory_format=fmt)
         result = cgan_step(encoder, g, d, opt_g, opt_d, cond, real, autocast=autocast, l1_weight=phase.l1_weight,
-                           cldice_weight=phase.cldice_weight,
-                           input_noise=profile.discriminator.input_noise, generator_loss=generator_loss)
+                           cldice_weight=phase.cldice_weight, input_noise=profile.discriminator.input_noise,
+                           feature_matching_weight=phase.feature_matching_weight,
+                           diversity_weight=phase.diversity_weight, diversity_cap=phase.diversity_cap,
+                           generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
         sched_g.step()
         sched_d.step()
@@ -254,13 +296,10 @@ class Validation:
     """``validate_every``: G's layouts on held-out tiles scored (:func:`streetlib.quality.validation_score`),
     one row of ``validation.csv`` per evaluation."""
 
-    COLUMNS = ["step", "seconds", "score", "ks", "largest_piece_median", "dead_end_ratio", "water_share_of_streets",
-               "street_share_parkland", "street_share_residential", "explained_share",
-               *(f"{kind}_{m}" for kind in ("w1", "synthesized_mean") for m in PAPER_METRICS)]
-
     def __init__(self, profile: Profile, data: Path, out: Path, *, resume_step: int | None):
-        from streetlib.dataset import read_tile, tile_ids
+        from streetlib.metrics import PAPER_METRICS
         from streetlib.quality import raster_scores
+        from streetlib.tileset import read_tile, tile_ids
 
         manifest = load_manifest(data)
         ids = tile_ids(manifest, profile.loader.select_split)
@@ -270,7 +309,10 @@ class Validation:
         self.tiles = [read_tile(data, ids[int(i)], manifest) for i in picks]
         self.real_rows = [raster_scores(t.streets, t, seed=profile.seed + i) for i, t in enumerate(self.tiles)]
         self.profile = profile
-        self.log = LossLog(out / "validation.csv", self.COLUMNS, resume_step=resume_step)
+        self.columns = ["step", "seconds", "score", "ks", "largest_piece_median", "dead_end_ratio",
+                        "water_share_of_streets", "street_share_parkland", "street_share_residential", "explained_share",
+                        *(f"{kind}_{m}" for kind in ("w1", "synthesized_mean") for m in PAPER_METRICS)]
+        self.log = LossLog(out / "validation.csv", self.columns, resume_step=resume_step)
 
     def run(self, encoder: nn.Module, generator: Generator, device: torch.device, step: int, seconds: float) -> dict[str, Any]:
         from streetlib.quality import validation_score
@@ -278,7 +320,7 @@ class Validation:
 
         synth = Synthesizer(encoder, generator, self.profile, device, Path("training"))
         scores = validation_score(synth, self.tiles, seed=self.profile.seed, real_rows=self.real_rows)
-        self.log.write({"step": step, "seconds": seconds, **{k: scores.get(k) for k in self.COLUMNS[2:]}})
+        self.log.write({"step": step, "seconds": seconds, **{k: scores.get(k) for k in self.columns[2:]}})
         # plain floats: the best checkpoint holds them and loads with weights_only=True
         return {k: float(v) for k, v in scores.items() if not k.endswith("_rows")}
 
@@ -314,6 +356,9 @@ def cgan_step(
     l1_weight: float = 0.0,
     cldice_weight: float = 0.0,
     input_noise: float = 0.0,
+    feature_matching_weight: float = 0.0,
+    diversity_weight: float = 0.0,
+    diversity_cap: float = 0.5,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
 ) -> dict[str, torch.Tensor]:
     """One training step of the cGAN: one D step, then one G step (the paper's alternation).
@@ -331,17 +376,28 @@ def cgan_step(
         (instance noise; 0 = the paper). Real streets are exactly -1/+1, which tanh only
         reaches in saturation: without noise D can tell fakes by their exactness and push
         G into saturated tanh units whose gradients vanish.
-    generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2))
+    feature_matching_weight : weight of L1 between D's activations on the real tile and on G's
+        (:func:`streetlib.train.losses.feature_matching_loss`; 0 = the paper)
+    diversity_weight, diversity_cap : the diversity-sensitive term: L_G -= weight *
+        min(mean |G(F, z1) - G(F, z2)| / mean |z1 - z2|, cap), on the first half of the batch with
+        a second latent code (G needs one; 0 = off). Without it a conditional G learns to ignore z
+        (pix2pix's finding).
+    generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
+        scales, the mean over scales
 
     Returns
     -------
     detached scalar tensors ``loss_d``, ``loss_g``, ``d_real``, ``d_fake`` (mean patch
-    scores in the D step) and ``l1`` (mean |G(F) - y|, logged even when not trained on).
+    scores of the finest scale in the D step), ``l1`` (mean |G(F) - y|, logged even when not
+    trained on), and ``cldice``, ``feature_matching``, ``diversity`` where those terms are on.
     """
+    generator = unwrap(g)
+    rich = feature_matching_weight > 0 or getattr(unwrap(d), "coarse", None) is not None
     with torch.no_grad(), autocast():
         features = encoder(cond)
+        z = generator.draw_latent(features) if diversity_weight > 0 else None
     with autocast():
-        fake = g(features)
+        fake = g(features) if z is None else g(features, z)
     # D step on one batch [real; fake]. The G step scores the fakes inside the same kind of
     # batch, so D's BatchNorm normalises them alike in both steps (scoring fakes alone would
     # give G a different D from the one just trained).
@@ -350,17 +406,18 @@ def cgan_step(
     def noisy(y: torch.Tensor) -> torch.Tensor:
         return y + input_noise * torch.randn_like(y) if input_noise > 0 else y
 
-    with autocast():
-        scores = d(noisy(torch.cat([real, fake.detach()])), pair)
-    d_real, d_fake = scores.float().chunk(2)
-    loss_d = lsgan_discriminator_loss(d_real, d_fake)
+    def judged(net: nn.Module, y: torch.Tensor) -> list[tuple[torch.Tensor, list[torch.Tensor]]]:
+        with autocast():
+            return net(noisy(y), pair, everything=True) if rich else [(net(noisy(y), pair), [])]
+
+    halves = [scores.float().chunk(2) for scores, _ in judged(d, torch.cat([real, fake.detach()]))]
+    loss_d = torch.stack([lsgan_discriminator_loss(r, f) for r, f in halves]).mean()
     opt_d.zero_grad(set_to_none=True)
     loss_d.backward()
     opt_d.step()
     # G step through the unwrapped D: D's gradients here are not all-reduced (opt_d zeroes them)
-    with autocast():
-        d_fake_g = unwrap(d)(noisy(torch.cat([real, fake])), pair).float().chunk(2)[1]
-    loss_g = generator_loss(d_fake_g)
+    scales = judged(unwrap(d), torch.cat([real, fake]))
+    loss_g = torch.stack([generator_loss(scores.float().chunk(2)[1]) for scores, _ in scales]).mean()
     with torch.set_grad_enabled(l1_weight > 0):
         l1 = torch.mean(torch.abs(fake.float() - real))
     if l1_weight > 0:
@@ -370,9 +427,23 @@ def cgan_step(
         topology = cldice_loss((fake.float() + 1) / 2, (real + 1) / 2)
         loss_g = loss_g + cldice_weight * topology
         out["cldice"] = topology.detach()
+    if feature_matching_weight > 0:
+        matching = feature_matching_loss([kept for _, kept in scales])
+        loss_g = loss_g + feature_matching_weight * matching
+        out["feature_matching"] = matching.detach()
+    if diversity_weight > 0:
+        half = max(1, len(fake) // 2)
+        with torch.no_grad():
+            z2 = generator.draw_latent(features[:half])
+        with autocast():
+            other = generator(features[:half], z2)
+        diversity = diversity_ratio(fake[:half], other, z[:half], z2)
+        loss_g = loss_g - diversity_weight * torch.clamp(diversity, max=diversity_cap)
+        out["diversity"] = diversity.detach()
     opt_g.zero_grad(set_to_none=True)
     loss_g.backward()
     opt_g.step()
+    d_real, d_fake = halves[0]
     return {"loss_d": loss_d.detach(), "loss_g": loss_g.detach(), "d_real": d_real.detach().mean(),
             "d_fake": d_fake.detach().mean(), "l1": l1.detach(), **out}
 
@@ -383,7 +454,8 @@ def sample_rasters(encoder: nn.Module, generator: Generator, conditions: torch.T
     """G's rasters for encoded conditions (B, C, S, S) without dropout and with dropout ``rate`` in all its
     dropout blocks (masks seeded by ``seed``): two uint8 arrays (B, S, S), for the training sample grids."""
     features = encoder(conditions.to(device).contiguous(memory_format=fmt))
-    with generator.sampling(0.0, "none"):
+    # seeded even without dropout: a latent code is drawn too, and never from the RNG training draws from
+    with generator.sampling(0.0, "none", torch.Generator(device=device).manual_seed(seed)):
         plain = target_to_streets(generator(features).float())
     with generator.sampling(rate, "all", torch.Generator(device=device).manual_seed(seed)):
         dropped = target_to_streets(generator(features).float())

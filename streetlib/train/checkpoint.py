@@ -96,6 +96,26 @@ def load_weights(module: nn.Module, state: Mapping[str, Any], *, path: str | Pat
         ) from None
 
 
+def load_matching(module: nn.Module, state: Mapping[str, Any], *, path: str | Path, name: str) -> list[str]:
+    """Load every tensor of ``state`` into ``module``, whose new parts keep their initial weights.
+
+    For starting a network that adds parts (a latent code, coarser discriminator scales) from a
+    trained one: every tensor of ``state`` must exist in ``module`` with the same shape.
+
+    Returns
+    -------
+    the names of ``module``'s tensors that ``state`` does not hold (its new parts)
+    """
+    own = module.state_dict()
+    for key, value in state.items():
+        if key not in own or own[key].shape != value.shape:
+            found = "is not in this architecture" if key not in own else f"has shape {tuple(value.shape)}, here {tuple(own[key].shape)}"
+            raise StreetlibError(f"checkpoint {path}: the {name} weight {key} {found}; a network can only be started "
+                                 "from one it extends (the same widths and blocks, parts added)")
+    module.load_state_dict(dict(state), strict=False)
+    return [key for key in own if key not in state]
+
+
 def check_same_architecture(profile: Profile, payload: Mapping[str, Any], path: Path) -> None:
     theirs = architecture(checkpoint_profile(payload, path))
     ours = architecture(profile)

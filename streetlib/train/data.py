@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 import torch
 
-from streetlib.dataset import TileDataset, augment_array, load_manifest
 from streetlib.encoding import encode_conditions, streets_to_target
 from streetlib.errors import StreetlibError
 from streetlib.profile import Phase, Profile
+from streetlib.tileset import TileDataset, augment_array, load_manifest
 from streetlib.train.distributed import Process
 
 

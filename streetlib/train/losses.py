@@ -25,6 +25,32 @@ def lsgan_generator_loss(d_fake: torch.Tensor) -> torch.Tensor:
     return torch.mean((d_fake - 1.0) ** 2)
 
 
+# --------------------------------------------------------------------------- optional terms, not the paper's
+
+
+def feature_matching_loss(activations: list[list[torch.Tensor]]) -> torch.Tensor:
+    """pix2pixHD's feature matching: mean over scales and blocks of L1(D's activation on G's tile, on the real).
+
+    Parameters
+    ----------
+    activations : per scale, D's block outputs on the batch [real; fake] (real first, equal halves)
+
+    Returns
+    -------
+    scalar float tensor, >= 0; no gradient reaches the real half. A G that matches D's statistics of
+    real tiles at every layer cannot win by exploiting one feature, which steadies GAN training.
+    """
+    terms = [torch.mean(torch.abs(fake.float() - real.detach().float()))
+             for scale in activations for real, fake in (a.chunk(2) for a in scale)]
+    return torch.stack(terms).mean()
+
+
+def diversity_ratio(first: torch.Tensor, second: torch.Tensor, z_first: torch.Tensor, z_second: torch.Tensor) -> torch.Tensor:
+    """mean |G(F, z1) - G(F, z2)| / mean |z1 - z2| (Yang et al. 2019, Mao et al. 2019): how far G's output
+    moves per unit of latent change. Layouts in [-1, 1], codes of any shape; scalar float tensor, >= 0."""
+    return torch.mean(torch.abs(first.float() - second.float())) / torch.mean(torch.abs(z_first.float() - z_second.float())).clamp_min(1e-8)
+
+
 # --------------------------------------------------------------------------- topology (optional, not the paper's)
 
 

@@ -1,0 +1,194 @@
+"""Do a model's layouts look like a city? Blocks, junctions, shape and variety against the real tiles.
+
+The five statistics of the paper do not see shape: round loops packed side by side score close to
+a grid of blocks. This benchmark adds what the layouts issue asks of a model, per checkpoint, on
+tiles of one split that overlap no other (``--split val`` for choosing; ``test`` only for the
+shipped model's card):
+
+- junctions (intersections), street length and city blocks (faces of at least 0.4 ha,
+  :data:`streetlib.metrics.CITY_BLOCK_AREA_M2`) per tile, each as a ratio of the real tiles' mean;
+- street density on residential land (km per km², pooled over the tiles) as a ratio of the real;
+- median circuity per tile (:func:`streetlib.metrics.circuity`; loops raise it) and mean
+  orientation entropy (nats), beside the real values;
+- sample-to-sample agreement: IoU with 1 px tolerance (:func:`streetlib.quality.street_agreement`)
+  between two samples of one tile (lower is more varied);
+- on uniform residential land (5,000 persons/km²): the mean pairwise agreement of four seeds,
+  against that of pairs of real, mostly residential tiles of the split (a template drawn
+  whatever the seed agrees with itself; real tiles of one land use do not);
+- uniform tiles: street pixels on dense (8,000 /km²) over sparse (200 /km²) housing, and on
+  commercial land over residential (``benchmarks/condition_response.py``'s tiles).
+
+Samples use the rate G was trained with (``--dropout`` to change it) and seeds ``--seed`` + i.
+
+Usage::
+
+    .venv/bin/python benchmarks/layout_realism.py --checkpoint world --checkpoint runs/X/cgan/last.pt \\
+        --data data/world_model --split val --tiles 120 --json runs/bench/layout_val.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from condition_response import uniform_tile  # noqa: E402
+from sample_quality import disjoint_tiles  # noqa: E402
+
+RESIDENTIAL = 1
+#: a real tile counts as "of one land use" for the variety reference when this share of it is residential
+RESIDENTIAL_TILE_SHARE = 0.6
+UNIFORM_DENSITY = 5000.0
+
+
+def tile_row(raster: np.ndarray, tile, seed: int) -> dict[str, float]:
+    """The statistics one layout contributes: junctions, length, blocks, shape, residential street km and km²."""
+    from streetlib.adherence import street_density_by_land_use
+    from streetlib.quality import raster_scores
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # an empty layout's shape statistics are NaN
+        row = raster_scores(raster, tile, seed=seed)
+        density = street_density_by_land_use(raster, tile.landuse, transform=tile.transform)["residential"]
+    resolution_m = abs(tile.transform.a)
+    residential_km2 = float(np.count_nonzero(tile.landuse == RESIDENTIAL)) * (resolution_m / 1000) ** 2
+    return {
+        "junctions": row["intersection_count"],
+        "length_m": row["total_street_length_m"],
+        "city_blocks": row["city_block_count"],
+        "circuity": row["circuity"],
+        "orientation_entropy": row["orientation_entropy"],
+        "residential_km": density * residential_km2 if residential_km2 else 0.0,
+        "residential_km2": residential_km2,
+    }
+
+
+def summary(rows: list[dict[str, float]]) -> dict[str, float]:
+    """Means (medians for circuity) of :func:`tile_row` over layouts; pooled residential density."""
+    def column(key):
+        return np.array([r[key] for r in rows], dtype=float)
+
+    area = column("residential_km2").sum()
+    return {
+        "junctions": float(np.nanmean(column("junctions"))),
+        "length_m": float(np.nanmean(column("length_m"))),
+        "city_blocks": float(np.nanmean(column("city_blocks"))),
+        "circuity_median": float(np.nanmedian(column("circuity"))) if np.isfinite(column("circuity")).any() else math.nan,
+        "orientation_entropy": float(np.nanmean(column("orientation_entropy"))),
+        "residential_km_per_km2": float(column("residential_km").sum() / area) if area else math.nan,
+    }
+
+
+def mean_pairwise_agreement(rasters) -> float:
+    from streetlib.quality import street_agreement
+
+    values = [street_agreement(a, b) for a, b in itertools.combinations(rasters, 2)]
+    return float(np.nanmean(values)) if values else math.nan
+
+
+def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int) -> dict[str, float]:
+    """One model on the tiles (and on uniform tiles): the summary, agreement and uniform-tile numbers."""
+    from tqdm.auto import tqdm
+
+    from streetlib.quality import street_agreement
+
+    rows, agreement = [], []
+    for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
+        rasters = synth.sample(tile, n=samples, dropout=dropout, seed=seed + i)
+        rows += [tile_row(r, tile, seed + i) for r in rasters]
+        if samples >= 2:
+            agreement.append(street_agreement(rasters[0], rasters[1]))
+    size = synth.profile.tile_size_px
+    out = summary(rows)
+    out["sample_agreement"] = float(np.nanmean(agreement)) if agreement else math.nan
+
+    def share(code, density, n=8, start=seed):
+        rasters = synth.sample(uniform_tile(size, code, density, 0.0), n=n, dropout=dropout, seed=start)
+        return rasters, float((rasters > 127).mean())
+
+    uniform, _ = share(RESIDENTIAL, UNIFORM_DENSITY, n=4)
+    out["uniform_seed_agreement"] = mean_pairwise_agreement(uniform)
+    _, dense = share(RESIDENTIAL, 8000.0)
+    _, sparse = share(RESIDENTIAL, 200.0)
+    _, commercial = share(2, 0.0)
+    out["uniform_dense_over_sparse"] = dense / sparse if sparse else math.nan
+    out["uniform_commercial_over_residential"] = commercial / dense if dense else math.nan
+    return out
+
+
+def table_row(name: str, r: dict[str, float], real: dict[str, float]) -> str:
+    """One markdown row: ratios to the real tiles' means, then the shape and variety numbers."""
+    def ratio(key):
+        return "-" if name == "real" or not real[key] else f"{r[key] / real[key]:.2f}"
+
+    def plain(key, fmt="{:.2f}"):
+        return "-" if not math.isfinite(r.get(key, math.nan)) else fmt.format(r[key])
+
+    return (f"| {name} | {ratio('junctions')} | {ratio('length_m')} | {ratio('city_blocks')} | "
+            f"{ratio('residential_km_per_km2')} | {plain('circuity_median', '{:.3f}')} | {plain('orientation_entropy')} | "
+            f"{plain('sample_agreement')} | {plain('uniform_seed_agreement')} | {plain('uniform_dense_over_sparse')} | "
+            f"{plain('uniform_commercial_over_residential')} |")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--checkpoint", required=True, action="append",
+                        help="a shipped model name (world) or a cGAN checkpoint; repeat to compare")
+    parser.add_argument("--data", required=True, help="the dataset whose split is scored")
+    parser.add_argument("--split", default="val", help="val for choosing (default); test only to report")
+    parser.add_argument("--tiles", type=int, default=120, help="tiles spread evenly over the split's disjoint tiles")
+    parser.add_argument("--samples", type=int, default=2)
+    parser.add_argument("--dropout", type=float, default=None, help="default: the rate G was trained with")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--json", help="write the numbers here")
+    args = parser.parse_args(argv)
+
+    import torch
+
+    from streetlib.dataset import load_manifest, read_tile, tile_ids
+    from streetlib.synthesize import load_synthesizer
+
+    torch.set_num_threads(args.threads)
+    manifest = load_manifest(args.data)
+    ids = disjoint_tiles(manifest, tile_ids(manifest, args.split))
+    picks = np.unique(np.linspace(0, len(ids) - 1, min(args.tiles, len(ids))).round().astype(int))
+    tiles = [read_tile(args.data, ids[int(i)], manifest) for i in picks]
+    real = summary([tile_row(t.streets, t, args.seed + i) for i, t in enumerate(tiles)])
+    residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
+    real["sample_agreement"] = math.nan
+    real["uniform_seed_agreement"] = mean_pairwise_agreement(residential)  # pairs of real residential tiles
+    results = {"real": real}
+    for checkpoint in args.checkpoint:
+        results[checkpoint] = evaluate(load_synthesizer(checkpoint), tiles, samples=args.samples,
+                                       dropout=args.dropout, seed=args.seed)
+
+    print(f"{len(tiles)} disjoint {args.split} tiles of {args.data}, {args.samples} samples each; "
+          f"real residential tiles for the variety reference: {len(residential)}\n")
+    header = ("| model | junctions / real | length / real | city blocks / real | residential density / real | "
+              "circuity (median) | orientation entropy | two samples: IoU | uniform land, 4 seeds: IoU | "
+              "dense / sparse | commercial / residential |")
+    print(header)
+    print("| --- |" + " ---: |" * (header.count("|") - 2))
+    for name, r in results.items():
+        print(table_row(name, r, real))
+    print(f"\nreal per tile: {real['junctions']:.1f} junctions, {real['length_m']:.0f} m, {real['city_blocks']:.2f} city "
+          f"blocks, {real['residential_km_per_km2']:.1f} km/km² on residential land")
+    if args.json:
+        from streetlib.atomic import write_json_atomic
+
+        write_json_atomic(args.json, {"tiles": len(tiles), "split": args.split, "results": results})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
