@@ -16,7 +16,11 @@ shipped model's card):
   against that of pairs of real, mostly residential tiles of the split (a template drawn
   whatever the seed agrees with itself; real tiles of one land use do not);
 - uniform tiles: street pixels on dense (8,000 /km²) over sparse (200 /km²) housing, and on
-  commercial land over residential (``benchmarks/condition_response.py``'s tiles).
+  commercial land over residential (``benchmarks/condition_response.py``'s tiles);
+- how much the layout traces land-use outlines: the share of street pixels within 10 m of a
+  change of land use, beside the share of all pixels there (chance). OSM land-use polygons are
+  often drawn up to the street, so real streets lie on such edges more often than chance; a G
+  that draws only along them draws no street inside a zone.
 
 Samples use the rate G was trained with (``--dropout`` to change it) and seeds ``--seed`` + i.
 
@@ -48,6 +52,18 @@ RESIDENTIAL = 1
 #: a real tile counts as "of one land use" for the variety reference when this share of it is residential
 RESIDENTIAL_TILE_SHARE = 0.6
 UNIFORM_DENSITY = 5000.0
+#: "near a change of land use": within this distance of a pixel whose 3 x 3 neighbourhood holds two classes
+EDGE_REACH_M = 10.0
+
+
+def land_use_edges(landuse: np.ndarray, resolution_m: float) -> np.ndarray:
+    """bool (H, W): pixels within :data:`EDGE_REACH_M` of a change of land-use class."""
+    from scipy.ndimage import binary_dilation, maximum_filter, minimum_filter
+
+    codes = np.asarray(landuse)
+    edge = maximum_filter(codes, size=3) != minimum_filter(codes, size=3)
+    reach = int(round(EDGE_REACH_M / resolution_m))
+    return binary_dilation(edge, iterations=reach) if reach > 0 and edge.any() else edge
 
 
 def tile_row(raster: np.ndarray, tile, seed: int) -> dict[str, float]:
@@ -61,7 +77,12 @@ def tile_row(raster: np.ndarray, tile, seed: int) -> dict[str, float]:
         density = street_density_by_land_use(raster, tile.landuse, transform=tile.transform)["residential"]
     resolution_m = abs(tile.transform.a)
     residential_km2 = float(np.count_nonzero(tile.landuse == RESIDENTIAL)) * (resolution_m / 1000) ** 2
+    street = np.asarray(raster) > 127
+    edges = land_use_edges(tile.landuse, resolution_m)
     return {
+        "street_px": int(street.sum()),
+        "street_px_near_edge": int((street & edges).sum()),
+        "px_near_edge_share": float(edges.mean()),
         "junctions": row["intersection_count"],
         "length_m": row["total_street_length_m"],
         "city_blocks": row["city_block_count"],
@@ -85,6 +106,8 @@ def summary(rows: list[dict[str, float]]) -> dict[str, float]:
         "circuity_median": float(np.nanmedian(column("circuity"))) if np.isfinite(column("circuity")).any() else math.nan,
         "orientation_entropy": float(np.nanmean(column("orientation_entropy"))),
         "residential_km_per_km2": float(column("residential_km").sum() / area) if area else math.nan,
+        "street_near_edge_share": float(column("street_px_near_edge").sum() / max(1.0, column("street_px").sum())),
+        "chance_near_edge_share": float(np.mean(column("px_near_edge_share"))),
     }
 
 
@@ -136,7 +159,8 @@ def table_row(name: str, r: dict[str, float], real: dict[str, float]) -> str:
     return (f"| {name} | {ratio('junctions')} | {ratio('length_m')} | {ratio('city_blocks')} | "
             f"{ratio('residential_km_per_km2')} | {plain('circuity_median', '{:.3f}')} | {plain('orientation_entropy')} | "
             f"{plain('sample_agreement')} | {plain('uniform_seed_agreement')} | {plain('uniform_dense_over_sparse')} | "
-            f"{plain('uniform_commercial_over_residential')} |")
+            f"{plain('uniform_commercial_over_residential')} | {plain('street_near_edge_share')} "
+            f"({plain('chance_near_edge_share')}) |")
 
 
 def main(argv=None) -> int:
@@ -155,7 +179,7 @@ def main(argv=None) -> int:
 
     import torch
 
-    from streetlib.dataset import load_manifest, read_tile, tile_ids
+    from streetlib.tileset import load_manifest, read_tile, tile_ids
     from streetlib.synthesize import load_synthesizer
 
     torch.set_num_threads(args.threads)
@@ -176,7 +200,7 @@ def main(argv=None) -> int:
           f"real residential tiles for the variety reference: {len(residential)}\n")
     header = ("| model | junctions / real | length / real | city blocks / real | residential density / real | "
               "circuity (median) | orientation entropy | two samples: IoU | uniform land, 4 seeds: IoU | "
-              "dense / sparse | commercial / residential |")
+              "dense / sparse | commercial / residential | street px near a land-use edge (chance) |")
     print(header)
     print("| --- |" + " ---: |" * (header.count("|") - 2))
     for name, r in results.items():

@@ -52,18 +52,20 @@ def main(argv=None) -> int:
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
-    print("| checkpoint | step | score | KS | explained share | largest piece | dead ends / real | streets on water |"
-          " street share of parkland | of residential |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| checkpoint | step | score | KS | explained share | junctions per tile | largest piece | dead ends / real |"
+          " streets on water | street share of parkland | of residential |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     eligible = [r for r in rows if r[2]["explained_share"] >= args.min_explained]
     best = min(eligible or rows, key=lambda r: r[2]["score"])
     for path, _, s in rows:
         step = int(torch.load(path, weights_only=True, map_location="cpu")["step"])
         mark = " **chosen**" if path == best[0] else ""
         print(f"| {Path(path).name}{mark} | {step} | {s['score']:.3f} | {s['ks']:.3f} | {s['explained_share']:.3f} | "
+              f"{s['synthesized_mean_intersection_count']:.1f} | "
               f"{s['largest_piece_median']:.2f} | {s['dead_end_ratio']:.2f} | {s['water_share_of_streets']:.4f} | "
               f"{s['street_share_parkland']:.3f} | {s['street_share_residential']:.3f} |")
-    print(f"\nchosen: {best[0]} (lowest score with explained share >= {args.min_explained})")
+    print(f"\nchosen: {best[0]} (lowest score with explained share >= {args.min_explained}); real junctions per "
+          f"tile {rows[0][2]['real_mean_intersection_count']:.1f}")
     return 0
 
 

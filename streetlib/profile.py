@@ -115,6 +115,9 @@ class GeneratorOptions:
     # channels of a latent noise map at the trunk's resolution (one cell per 8 * 2**down_blocks px), added to the
     # residual blocks' input through a 1x1 conv (DCGAN init: small); 0 = none (the paper: variety from dropout only)
     latent_channels: int = 0
+    # G (and D) also read the encoded condition bands themselves, averaged over F_s's 8 x 8 px cells, beside F_s:
+    # the frozen A drops rare classes and the terrain (benchmarks/feature_probe.py); False = F_s only (the paper)
+    condition_bands: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -257,6 +260,11 @@ class Profile:
         if self.train_cgan.diversity_weight > 0 and self.generator.latent_channels < 1:
             raise StreetlibError(f"{where}: train_cgan.diversity_weight needs generator.latent_channels >= 1 "
                                  "(a term on two latent codes needs a latent code)")
+
+    @property
+    def generator_input_channels(self) -> int:
+        """Channels G and D read per cell of F_s: F_s's, plus the encoded bands with ``generator.condition_bands``."""
+        return self.autoencoder.feature_channels + (self.encoding.channels if self.generator.condition_bands else 0)
 
     def replace(self, **changes: Any) -> Profile:
         return dataclasses.replace(self, **changes)

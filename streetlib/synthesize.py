@@ -170,7 +170,8 @@ def load_synthesizer(
     device = resolve_device(device) if isinstance(device, str) else device
     encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
     load_weights(encoder, payload["models"]["encoder"], path=path, name="encoder")
-    generator = define_generator(profile.autoencoder.feature_channels, profile.generator, profile.tile_size_px)
+    encoder.append_bands = profile.generator.condition_bands
+    generator = define_generator(profile.generator_input_channels, profile.generator, profile.tile_size_px)
     name = "generator_ema" if average and "generator_ema" in payload["models"] else "generator"
     load_weights(generator, payload["models"][name], path=path, name=name)
     return Synthesizer(freeze(encoder).to(device), freeze(generator).to(device), profile, device, path)

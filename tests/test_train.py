@@ -397,7 +397,7 @@ def test_a_network_with_new_parts_starts_from_a_trained_one_at_its_step(trained,
     profile, _, gan = trained
     bigger = profile.replace(
         run=str(tmp_path / "bigger"),
-        generator=dataclasses.replace(profile.generator, latent_channels=2),
+        generator=dataclasses.replace(profile.generator, latent_channels=2, condition_bands=True),
         discriminator=dataclasses.replace(profile.discriminator, scales=2),
         train_cgan=dataclasses.replace(profile.train_cgan, steps=43, feature_matching_weight=1.0,
                                        diversity_weight=1.0, diversity_cap=0.5),
@@ -409,6 +409,9 @@ def test_a_network_with_new_parts_starts_from_a_trained_one_at_its_step(trained,
     before, after = load_checkpoint(gan.last)["models"], load_checkpoint(result.last)["models"]
     assert torch.equal(before["encoder"]["input.0.weight"], after["encoder"]["input.0.weight"])  # the same frozen A
     assert any(k.startswith("coarse.") for k in after["discriminator"]) and "latent.project.weight" in after["generator"]
+    # G reads the encoded bands beside F_s: its input conv gained their channels
+    assert after["generator"]["input.0.weight"].shape[1] == before["generator"]["input.0.weight"].shape[1] + \
+        profile.encoding.channels
     # a latent code makes two seeds' layouts of one condition set differ even without dropout
     synth = load_synthesizer(result.last)
     from streetlib.tileset import load_manifest, read_tile, tile_ids
@@ -417,8 +420,8 @@ def test_a_network_with_new_parts_starts_from_a_trained_one_at_its_step(trained,
     first = synth.generate(tile, n=1, dropout=0.0, seed=0)
     assert torch.equal(first, synth.generate(tile, n=1, dropout=0.0, seed=0))
     assert not torch.equal(first, synth.generate(tile, n=1, dropout=0.0, seed=1))
-    # the paper's G cannot start from one with a latent code: its weights have a part it lacks
-    with pytest.raises(StreetlibError, match="latent.project.weight is not in this architecture"):
+    # the paper's G cannot start from one with a latent code and more inputs: it lacks their weights
+    with pytest.raises(StreetlibError, match="can only be started from one it extends"):
         train_cgan(profile.replace(run=str(tmp_path / "smaller")), init_from=result.last, progress=False)
 
 
@@ -441,3 +444,20 @@ def test_feature_matching_and_diversity_by_hand():
     z1, z2 = torch.zeros(1, 2, 2, 2), torch.full((1, 2, 2, 2), 4.0)
     assert diversity_ratio(a, b, z1, z2).item() == pytest.approx(0.25)
     assert diversity_ratio(a, a, z1, z2).item() == 0.0  # a G that ignores z
+
+
+def test_widened_inputs_start_as_the_network_they_extend(trained):
+    from streetlib.nn import define_generator
+    from streetlib.train.checkpoint import load_matching
+
+    profile, _, gan = trained
+    state = load_checkpoint(gan.last)["models"]["generator"]
+    wider = profile.replace(generator=dataclasses.replace(profile.generator, condition_bands=True))
+    g = define_generator(wider.generator_input_channels, wider.generator, profile.tile_size_px).eval()
+    assert load_matching(g, state, path="x", name="generator") == ["input.0.weight"]
+    plain = define_generator(profile.generator_input_channels, profile.generator, profile.tile_size_px).eval()
+    plain.load_state_dict(state)
+    f = torch.randn(2, profile.autoencoder.feature_channels, 4, 4)
+    bands = torch.randn(2, profile.encoding.channels, 4, 4)
+    with torch.no_grad():  # zeros for the new input channels: the same output whatever they hold
+        assert torch.allclose(g(torch.cat([f, bands], 1)), plain(f), atol=1e-6)

@@ -41,7 +41,7 @@ __all__ = [
 def define_networks(profile: Profile) -> dict[str, nn.Module]:
     """``{"autoencoder": A, "generator": G, "discriminator": D}`` for a profile (fresh weights)."""
     size = profile.tile_size_px
-    features = profile.autoencoder.feature_channels
+    features = profile.generator_input_channels
     return {
         "autoencoder": define_autoencoder(profile.encoding.channels, profile.autoencoder, size),
         "generator": define_generator(features, profile.generator, size),

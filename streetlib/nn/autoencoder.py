@@ -11,6 +11,7 @@ on F_s so the generator's input is bounded, and a linear output layer
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 from torch.nn.utils import parametrize
 
@@ -24,7 +25,12 @@ N_DOWN = 3
 
 
 class Encoder(nn.Module):
-    """(B, C_in, S, S) float -> F_s (B, feature_channels, S/8, S/8) in [-1, 1]."""
+    """(B, C_in, S, S) float -> F_s (B, feature_channels, S/8, S/8) in [-1, 1].
+
+    With ``append_bands`` (set from a profile's ``generator.condition_bands``; no weights of its
+    own) the input bands averaged over each 8 x 8 px cell follow F_s's channels, so that G and D
+    read what A does not keep: (B, feature_channels + C_in, S/8, S/8).
+    """
 
     def __init__(self, in_channels: int, options: AutoencoderOptions):
         super().__init__()
@@ -33,9 +39,11 @@ class Encoder(nn.Module):
         self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1]) for i in range(N_DOWN)))
         self.res = nn.Sequential(*(ResBlock(w[-1]) for _ in range(options.res_blocks)))
         self.output = nn.Sequential(nn.Conv2d(w[-1], options.feature_channels, 3, padding=1), nn.Tanh())
+        self.append_bands = False
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.output(self.res(self.down(self.input(x))))
+        f = self.output(self.res(self.down(self.input(x))))
+        return torch.cat([f, F.avg_pool2d(x, SCALE)], dim=1) if self.append_bands else f
 
     def radius_px(self) -> int:
         """How far, in input pixels, one element of F_s sees (its receptive field's half-width).

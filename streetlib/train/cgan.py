@@ -128,8 +128,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     autocast, fmt = precision(profile, device)
     last = out / "last.pt"
     seed_everything(profile.seed)
-    generator = define_generator(profile.autoencoder.feature_channels, profile.generator, profile.tile_size_px)
-    discriminator = define_d(profile.autoencoder.feature_channels, profile.discriminator, profile.tile_size_px)
+    generator = define_generator(profile.generator_input_channels, profile.generator, profile.tile_size_px)
+    discriminator = define_d(profile.generator_input_channels, profile.discriminator, profile.tile_size_px)
     if phase.diversity_weight > 0 and process.world > 1:
         raise StreetlibError("train_cgan.diversity_weight runs a second G forward per step, which "
                              "DistributedDataParallel does not allow; train it in one process")
@@ -161,6 +161,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                     f"autoencoder {ae_path} was trained with a different {key} than profile {profile.name}; "
                     "train the autoencoder with this profile first"
                 )
+    encoder.append_bands = profile.generator.condition_bands
     encoder.to(device=device, memory_format=fmt)
     generator.to(device=device, memory_format=fmt)
     discriminator.to(device=device, memory_format=fmt)
@@ -196,7 +197,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         new += load_matching(discriminator, models["discriminator"], path=init_from, name="discriminator")
         if new and process.main:
             parts = sorted({key.split(".")[0] for key in new})
-            print(f"started from {init_from} at step {start['step']}; new, freshly initialised: {', '.join(parts)}")
+            print(f"started from {init_from} at step {start['step']}; new or widened: {', '.join(parts)}")
         fast_forward(sched_g, int(start["step"]))
         fast_forward(sched_d, int(start["step"]))
         state.step, state.seconds0 = int(start["step"]), float(start["extra"].get("seconds", 0.0))

@@ -99,21 +99,41 @@ def load_weights(module: nn.Module, state: Mapping[str, Any], *, path: str | Pat
 def load_matching(module: nn.Module, state: Mapping[str, Any], *, path: str | Path, name: str) -> list[str]:
     """Load every tensor of ``state`` into ``module``, whose new parts keep their initial weights.
 
-    For starting a network that adds parts (a latent code, coarser discriminator scales) from a
-    trained one: every tensor of ``state`` must exist in ``module`` with the same shape.
+    For starting a network that adds parts (a latent code, coarser discriminator scales, more input
+    channels) from a trained one: every tensor of ``state`` must exist in ``module`` with the same
+    shape, except convolution weights that gained input channels, which are loaded into their
+    first channels with zeros for the new ones (the network computes what it did until the new
+    inputs are learnt), and the power-iteration vectors of spectral normalisation that grew with
+    them, which are drawn afresh.
 
     Returns
     -------
-    the names of ``module``'s tensors that ``state`` does not hold (its new parts)
+    the names of ``module``'s tensors that ``state`` does not hold as they are (its new or widened parts)
     """
     own = module.state_dict()
+    loaded, changed = {}, []
     for key, value in state.items():
-        if key not in own or own[key].shape != value.shape:
-            found = "is not in this architecture" if key not in own else f"has shape {tuple(value.shape)}, here {tuple(own[key].shape)}"
+        target = own.get(key)
+        if target is not None and target.shape == value.shape:
+            loaded[key] = value
+        elif target is not None and _widened(target.shape, value.shape):
+            grown = torch.zeros_like(target)
+            grown[:, : value.shape[1]] = value
+            loaded[key] = grown
+            changed.append(key)
+        elif target is not None and key.endswith("._v") and target.dim() == value.dim() == 1:
+            changed.append(key)  # spectral norm's right singular vector estimate: its length is the inputs'
+        else:
+            found = "is not in this architecture" if target is None else f"has shape {tuple(value.shape)}, here {tuple(target.shape)}"
             raise StreetlibError(f"checkpoint {path}: the {name} weight {key} {found}; a network can only be started "
-                                 "from one it extends (the same widths and blocks, parts added)")
-    module.load_state_dict(dict(state), strict=False)
-    return [key for key in own if key not in state]
+                                 "from one it extends (the same widths and blocks, parts or input channels added)")
+    module.load_state_dict(loaded, strict=False)
+    return [key for key in own if key not in state] + changed
+
+
+def _widened(ours: torch.Size, theirs: torch.Size) -> bool:
+    """A convolution weight (out, in, k, k) with more input channels than the one it starts from."""
+    return len(ours) == len(theirs) == 4 and ours[0] == theirs[0] and ours[2:] == theirs[2:] and ours[1] > theirs[1]
 
 
 def check_same_architecture(profile: Profile, payload: Mapping[str, Any], path: Path) -> None:
@@ -167,6 +187,7 @@ def load_encoder(checkpoint: str | Path, *, device: torch.device | str = "cpu") 
         load_weights(autoencoder, payload["models"]["autoencoder"], path=checkpoint, name="autoencoder")
     else:
         load_weights(autoencoder.encoder, payload["models"]["encoder"], path=checkpoint, name="encoder")
+        autoencoder.encoder.append_bands = profile.generator.condition_bands
     encoder = freeze(autoencoder.encoder)
     return encoder.to(device), profile
 
