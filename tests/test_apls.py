@@ -29,13 +29,14 @@ def test_a_graph_against_itself_scores_one():
     assert apls(G, G.copy(), spacing_m=20, buffer_m=3, max_sources=None) == pytest.approx(1.0, abs=1e-6)
 
 
-def test_apls_is_symmetric_and_penalises_a_missing_street():
+def test_apls_is_the_harmonic_mean_of_both_halves_and_penalises_a_missing_street():
     full, cut = grid(), grid(drop=5)
     score = apls(full, cut)
     assert 0.5 < score < 0.99
-    assert score == pytest.approx(apls(cut, full))
     # routes of the full grid are missing or longer in the cut one, not the other way round
-    assert apls_half(full, cut) < apls_half(cut, full)
+    missing, spurious = apls_half(full, cut), apls_half(cut, full)
+    assert missing < spurious
+    assert score == pytest.approx(2 * missing * spurious / (missing + spurious))
 
 
 def test_apls_snapping_buffer():

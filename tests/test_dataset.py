@@ -121,8 +121,22 @@ def test_tiny_recipe_rasterizes_the_plus_and_the_park(tmp_path, tiny_osm_xml):
     recipe_path.write_text("name: tiny\ntile_size_px: 64\nareas: [{name: a, osm: tiny.osm}]\n")
     manifest = build_dataset(load_recipe(recipe_path), tmp_path / "out", progress=False)
     assert manifest["summary"]["tiles"] >= 1
-    streets = np.stack([read_tile(tmp_path / "out", t["id"]).streets for t in manifest["tiles"]])
+    tiles = [read_tile(tmp_path / "out", t["id"]) for t in manifest["tiles"]]
+    streets = np.stack([t.streets for t in tiles]) > 0
+    landuse = np.stack([t.landuse for t in tiles])
     assert streets.any()
+    # the park (no street crosses it) is parkland, with no street pixel on it
+    assert (landuse == legend.PARKLAND).sum() > 100 and not (streets & (landuse == legend.PARKLAND)).any()
+    # a plus of one E-W and one N-S street; the footway 220 m north of the E-W one is no paper street
+    northings, eastings = [], []
+    for tile, tile_streets in zip(tiles, streets, strict=True):
+        half = tile_streets.shape[0] // 2  # a row or column that is mostly street: a stroke along it
+        t = tile.transform
+        northings += [t.f + (r + 0.5) * t.e for r in np.flatnonzero(tile_streets.sum(axis=1) > half)]
+        eastings += [t.c + (c + 0.5) * t.a for c in np.flatnonzero(tile_streets.sum(axis=0) > half)]
+    for coordinates in (northings, eastings):
+        # one stroke each way (it drifts 30 m across 1.1 km of UTM grid), wherever the tiles cut it
+        assert coordinates and np.ptp(coordinates) < 100.0
 
 
 def test_torch_dataset_items_and_augmentation(sample_dataset):

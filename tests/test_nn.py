@@ -1,6 +1,7 @@
 """Networks: shapes at the paper's size, validation at construction, PatchGAN locality, dropout control."""
 
 import dataclasses
+from pathlib import Path
 
 import pytest
 import torch
@@ -71,11 +72,19 @@ def test_sizes_are_validated_with_one_clear_line(build, match):
     assert "\n" not in str(info.value)
 
 
-def test_profiles_load_and_build():
-    for path in ("configs/sample.yaml", "configs/paper.yaml"):
-        profile = load_profile(path)
-        nets = define_networks(profile)
-        assert set(nets) == {"autoencoder", "generator", "discriminator"}
+@pytest.mark.parametrize("path", sorted([*Path("configs").glob("*.yaml"), *Path("benchmarks/profiles").glob("*.yaml")]),
+                         ids=str)
+def test_every_profile_loads_and_builds(path):
+    profile = load_profile(path)
+    nets = define_networks(profile)
+    assert set(nets) == {"autoencoder", "generator", "discriminator"}
+    size = min(profile.tile_size_px, 128)  # a paper-size network's shapes, on a smaller tile
+    f = torch.zeros(1, profile.generator_input_channels, size // 8, size // 8)
+    with torch.no_grad():
+        assert nets["generator"].eval()(f).shape[-2:] == (size, size)
+
+
+def test_the_paper_profile_keeps_the_papers_values():
     paper = load_profile("configs/paper.yaml")
     assert paper.tile_size_px == 512 and paper.discriminator.patch_px == 64
     assert paper.train_autoencoder.optim.lr == 2e-4 and paper.train_autoencoder.optim.betas == (0.5, 0.999)

@@ -9,7 +9,6 @@ autoencoder, 04-06 need 03's generator); the fixture runs each at most once.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import sys
@@ -23,15 +22,14 @@ from streetlib import notebook
 REPO = Path(__file__).resolve().parents[1]
 NOTEBOOKS = REPO / "notebooks"
 
-#: notebook -> (notebooks it needs first, modules it needs)
-STAGES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "01_dataset": ((), ()),
-    "02_autoencoder": ((), ("streetlib.train",)),
-    "03_cgan": (("02_autoencoder",), ("streetlib.train", "streetlib.synthesize")),
-    "04_extraction": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph", "streetlib.fidelity")),
-    "05_statistics": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.metrics", "streetlib.adherence",
-                                     "streetlib.repair")),
-    "06_visual": (("03_cgan",), ("streetlib.synthesize", "streetlib.extract", "streetlib.graph")),
+#: notebook -> the notebooks it needs first
+STAGES: dict[str, tuple[str, ...]] = {
+    "01_dataset": (),
+    "02_autoencoder": (),
+    "03_cgan": ("02_autoencoder",),
+    "04_extraction": ("03_cgan",),
+    "05_statistics": ("03_cgan",),
+    "06_visual": ("03_cgan",),
 }
 
 
@@ -64,9 +62,9 @@ def test_check_detects_outputs_and_drift(tmp_path):
 
 
 def test_every_stage_has_a_notebook_pair():
-    stems = {ipynb.stem for ipynb, _ in notebook.notebook_pairs(NOTEBOOKS)}
+    stems = {ipynb.stem for ipynb, py in notebook.notebook_pairs(NOTEBOOKS) if ipynb.is_file() and py.is_file()}
     assert stems <= set(STAGES), f"notebooks without a test stage: {sorted(stems - set(STAGES))}"
-    assert "01_dataset" in stems
+    assert stems >= set(STAGES), f"stages without a notebook pair: {sorted(set(STAGES) - stems)}"
 
 
 def test_failing_cell_fails_the_run_and_is_reported(tmp_path, capsys):
@@ -133,14 +131,10 @@ TINY_PARAMETERS: dict[str, dict] = {
 _done: dict[str, Path] = {}
 
 
-def _missing_modules(name: str) -> list[str]:
-    return [m for m in STAGES[name][1] if importlib.util.find_spec(m) is None]
-
-
 def _run(name: str, tiny: dict) -> Path:
     if name in _done:
         return _done[name]
-    for before in STAGES[name][0]:
+    for before in STAGES[name]:
         _run(before, tiny)
     parameters = {"data_dir": tiny["data_dir"], "figures_dir": tiny["figures_dir"], "seed": 0}
     if name != "01_dataset":
@@ -155,13 +149,6 @@ def _run(name: str, tiny: dict) -> Path:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(STAGES))
 def test_notebook_runs_headless(name, tiny):
-    if not (NOTEBOOKS / f"{name}.ipynb").exists():
-        pytest.skip(f"{name}: notebook not written yet")
-    missing = _missing_modules(name)
-    if name != "01_dataset" and not (REPO / "configs" / "sample.yaml").exists():
-        missing.append("configs/sample.yaml")
-    if missing:
-        pytest.skip(f"{name}: waiting for module(s) {', '.join(missing)}")
     out = _run(name, tiny)
     nb = nbformat.read(out, as_version=4)
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]

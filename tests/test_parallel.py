@@ -43,12 +43,16 @@ def test_default_build_on_all_cores_equals_the_serial_build(sample_dataset, seri
     assert_same_dataset(serial_sample, sample_dataset)
 
 
-def test_pool_build_of_a_small_recipe_equals_the_serial_build(tmp_path, tiny_osm_xml):
+def test_pool_build_of_a_small_recipe_equals_the_serial_build(tmp_path, tiny_osm_xml, monkeypatch):
     recipe_path = tmp_path / "r.yaml"
     recipe_path.write_text("name: tiny\ntile_size_px: 64\nareas: [{name: a, osm: tiny.osm}]\n")
     recipe = load_recipe(recipe_path)
     build_dataset(recipe, tmp_path / "serial", progress=False, workers=1)
+    pools = []
+    pool_map = parallel._pool_map
+    monkeypatch.setattr(parallel, "_pool_map", lambda *args: pools.append(args[-1]) or pool_map(*args))
     build_dataset(recipe, tmp_path / "pool", progress=False, workers=2)
+    assert pools == [2]  # two worker processes did the tiles, whatever the machine's cores
     assert_same_dataset(tmp_path / "serial", tmp_path / "pool")
 
 

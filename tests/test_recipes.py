@@ -32,10 +32,13 @@ def shared_data_root() -> Path | None:
     return None
 
 
-@pytest.mark.parametrize("name", ["sample", *CITIES, "paper", "world"])
-def test_every_recipe_loads(name):
-    recipe = load_recipe(RECIPES / f"{name}.yaml")
-    assert recipe.name == name and recipe.areas
+@pytest.mark.parametrize("path", sorted([*RECIPES.glob("*.yaml"), *(REPO / "benchmarks" / "recipes").glob("*.yaml")]),
+                         ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_every_recipe_loads(path):
+    recipe = load_recipe(path)
+    assert recipe.areas
+    if path.parent == RECIPES:
+        assert recipe.name == path.stem
 
 
 def test_paper_recipes_follow_the_paper():

@@ -420,6 +420,12 @@ def test_a_network_with_new_parts_starts_from_a_trained_one_at_its_step(trained,
     first = synth.generate(tile, n=1, dropout=0.0, seed=0)
     assert torch.equal(first, synth.generate(tile, n=1, dropout=0.0, seed=0))
     assert not torch.equal(first, synth.generate(tile, n=1, dropout=0.0, seed=1))
+    # an exported model has no D: G starts from it, D afresh
+    exported = export_model(result.last, tmp_path / "exported.pt")
+    again = train_cgan(bigger.replace(run=str(tmp_path / "from_export"),
+                                      train_cgan=dataclasses.replace(bigger.train_cgan, steps=44)),
+                       init_from=exported, progress=False)
+    assert read_losses(again.losses)["step"].tolist() == [44]
     # the paper's G cannot start from one with a latent code and more inputs: it lacks their weights
     with pytest.raises(StreetlibError, match="can only be started from one it extends"):
         train_cgan(profile.replace(run=str(tmp_path / "smaller")), init_from=result.last, progress=False)

@@ -194,7 +194,10 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
             load_matching(average.module, models.get("generator_ema", models["generator"]), path=init_from,
                           name="generator_ema")
             average.n_averaged.fill_(int(start["extra"].get("ema_updates", 1)))
-        new += load_matching(discriminator, models["discriminator"], path=init_from, name="discriminator")
+        if "discriminator" in models:
+            new += load_matching(discriminator, models["discriminator"], path=init_from, name="discriminator")
+        else:  # an exported model (streetlib export) keeps only what sampling needs
+            new.append("discriminator")
         if new and process.main:
             parts = sorted({key.split(".")[0] for key in new})
             print(f"started from {init_from} at step {start['step']}; new or widened: {', '.join(parts)}")

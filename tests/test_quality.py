@@ -1,0 +1,52 @@
+"""streetlib.quality: the validation score that chooses models, and the agreement between layouts."""
+
+import numpy as np
+import pytest
+from synthesis_fixtures import make_dataset, make_tile
+
+from streetlib.quality import street_agreement, validation_score
+from streetlib.tileset import iter_tiles
+
+
+class Copies:
+    """A stand-in synthesizer whose layouts are a fixed function of the tile."""
+
+    def __init__(self, draw):
+        self.draw = draw
+
+    def sample(self, tile, *, n, dropout=None, seed=0):
+        return np.stack([self.draw(tile)] * n)
+
+
+@pytest.fixture(scope="module")
+def tiles(tmp_path_factory):
+    return list(iter_tiles(make_dataset(tmp_path_factory.mktemp("tiny") / "data", n_train=2, n_test=10), "test"))
+
+
+def test_a_model_that_draws_the_real_streets_scores_zero_and_others_do_not(tiles):
+    perfect = validation_score(Copies(lambda t: t.streets), tiles)
+    assert perfect["score"] == pytest.approx(0.0, abs=1e-12) and perfect["ks"] == pytest.approx(0.0, abs=1e-12)
+    # another tile's streets: the same kind of grid, a different spacing
+    shifted = validation_score(Copies(lambda t: make_tile(int(t.id[1:]) + 50).streets), tiles)
+    dense = validation_score(Copies(lambda t: _grid(t.streets.shape, 4)), tiles)  # far denser than any real tile
+    assert 0 < shifted["score"] < dense["score"]
+    assert perfect["water_share_of_streets"] == perfect["real_water_share_of_streets"]
+
+
+def _grid(shape, spacing):
+    out = np.zeros(shape, np.uint8)
+    out[::spacing] = 255
+    out[:, ::spacing] = 255
+    return out
+
+
+def test_street_agreement_tolerates_one_pixel_and_no_more():
+    a = np.zeros((20, 20), np.uint8)
+    a[10] = 255
+    assert street_agreement(a, a) == 1.0
+    assert street_agreement(a, np.roll(a, 1, axis=0)) == 1.0
+    assert street_agreement(a, np.roll(a, 2, axis=0)) == 0.0
+    half = a.copy()
+    half[10, 10:] = 0  # half the street: 11 of a's pixels lie within 1 px of it, its 10 within a's
+    assert street_agreement(a, half) == pytest.approx(10.5 / (20 + 10 - 10.5))
+    assert np.isnan(street_agreement(np.zeros_like(a), np.zeros_like(a)))
