@@ -48,7 +48,8 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from condition_response import uniform_tile  # noqa: E402
 from sample_quality import disjoint_tiles  # noqa: E402
 
-RESIDENTIAL = 1
+from streetlib.legend import COMMERCIAL, RESIDENTIAL  # noqa: E402
+
 #: a real tile counts as "of one land use" for the variety reference when this share of it is residential
 RESIDENTIAL_TILE_SHARE = 0.6
 UNIFORM_DENSITY = 5000.0
@@ -66,14 +67,17 @@ def land_use_edges(landuse: np.ndarray, resolution_m: float) -> np.ndarray:
     return binary_dilation(edge, iterations=reach) if reach > 0 and edge.any() else edge
 
 
-def tile_row(raster: np.ndarray, tile, seed: int) -> dict[str, float]:
+def tile_row(raster: np.ndarray, tile) -> dict[str, float]:
     """The statistics one layout contributes: junctions, length, blocks, shape, residential street km and km²."""
     from streetlib.adherence import street_density_by_land_use
-    from streetlib.quality import raster_scores
+    from streetlib.metrics import intersection_count, layout_extras, total_street_length
+    from streetlib.quality import raster_graph
 
+    G = raster_graph(raster, tile)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # an empty layout's shape statistics are NaN
-        row = raster_scores(raster, tile, seed=seed)
+        row = {"intersection_count": intersection_count(G), "total_street_length_m": total_street_length(G),
+               **layout_extras(G)}
         density = street_density_by_land_use(raster, tile.landuse, transform=tile.transform)["residential"]
     resolution_m = abs(tile.transform.a)
     residential_km2 = float(np.count_nonzero(tile.landuse == RESIDENTIAL)) * (resolution_m / 1000) ** 2
@@ -127,7 +131,7 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int) ->
     rows, agreement = [], []
     for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
         rasters = synth.sample(tile, n=samples, dropout=dropout, seed=seed + i)
-        rows += [tile_row(r, tile, seed + i) for r in rasters]
+        rows += [tile_row(r, tile) for r in rasters]
         if samples >= 2:
             agreement.append(street_agreement(rasters[0], rasters[1]))
     size = synth.profile.tile_size_px
@@ -142,7 +146,7 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int) ->
     out["uniform_seed_agreement"] = mean_pairwise_agreement(uniform)
     _, dense = share(RESIDENTIAL, 8000.0)
     _, sparse = share(RESIDENTIAL, 200.0)
-    _, commercial = share(2, 0.0)
+    _, commercial = share(COMMERCIAL, 0.0)
     out["uniform_dense_over_sparse"] = dense / sparse if sparse else math.nan
     out["uniform_commercial_over_residential"] = commercial / dense if dense else math.nan
     return out
@@ -187,7 +191,7 @@ def main(argv=None) -> int:
     ids = disjoint_tiles(manifest, tile_ids(manifest, args.split))
     picks = np.unique(np.linspace(0, len(ids) - 1, min(args.tiles, len(ids))).round().astype(int))
     tiles = [read_tile(args.data, ids[int(i)], manifest) for i in picks]
-    real = summary([tile_row(t.streets, t, args.seed + i) for i, t in enumerate(tiles)])
+    real = summary([tile_row(t.streets, t) for t in tiles])
     residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
     real["sample_agreement"] = math.nan
     real["uniform_seed_agreement"] = mean_pairwise_agreement(residential)  # pairs of real residential tiles

@@ -52,17 +52,12 @@ def raster_scores(raster: np.ndarray, tile: Any, *, seed: int = 0, threshold: fl
     (:func:`streetlib.fidelity.raster_fidelity`: low where the raster has blobs no street
     stroke accounts for).
     """
-    import networkx as nx
-
-    from streetlib.extract import extract_graph
     from streetlib.metrics import layout_extras, layout_metrics
 
     resolution_m = abs(tile.transform.a)
     area_km2 = raster.shape[0] * raster.shape[1] * resolution_m**2 / 1e6
     street = np.asarray(raster) > threshold
-    # street everywhere is no layout (an untrained G draws it): scored as an empty one, not an error
-    G = nx.Graph(crs=tile.crs) if street.all() else extract_graph(raster, transform=tile.transform, crs=tile.crs,
-                                                                  threshold=threshold)
+    G = raster_graph(raster, tile, threshold=threshold)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # an empty tile's undefined metrics are NaN
         row = layout_metrics(G, seed=seed, area_km2=area_km2)
@@ -76,6 +71,20 @@ def raster_scores(raster: np.ndarray, tile: Any, *, seed: int = 0, threshold: fl
     else:
         row["explained_share"] = math.nan
     return row
+
+
+def raster_graph(raster: np.ndarray, tile: Any, *, threshold: float = STREET_THRESHOLD) -> Any:
+    """The street graph of one raster by the default extraction, in ``tile``'s CRS and metres.
+
+    Street everywhere is no layout (an untrained G draws it): it gives an empty graph, not an error.
+    """
+    import networkx as nx
+
+    from streetlib.extract import extract_graph
+
+    if (np.asarray(raster) > threshold).all():
+        return nx.Graph(crs=tile.crs)
+    return extract_graph(raster, transform=tile.transform, crs=tile.crs, threshold=threshold)
 
 
 def street_agreement(first: np.ndarray, second: np.ndarray, *, tolerance_px: int = 1,

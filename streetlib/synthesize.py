@@ -160,21 +160,25 @@ def load_synthesizer(
     (128, 16)
     """
     from streetlib.models import resolve_checkpoint
-    from streetlib.nn import define_autoencoder
-    from streetlib.train.checkpoint import CGAN, checkpoint_profile, freeze, load_checkpoint, load_weights
+    from streetlib.train.checkpoint import (
+        CGAN,
+        checkpoint_profile,
+        freeze,
+        frozen_encoder,
+        load_checkpoint,
+        load_weights,
+    )
     from streetlib.train.loop import resolve_device
 
     path = resolve_checkpoint(checkpoint)
     payload = load_checkpoint(path, kind=CGAN)
     profile = checkpoint_profile(payload, path)
     device = resolve_device(device) if isinstance(device, str) else device
-    encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
-    load_weights(encoder, payload["models"]["encoder"], path=path, name="encoder")
-    encoder.append_bands = profile.generator.condition_bands
+    encoder = frozen_encoder(payload["models"]["encoder"], profile, path=path)
     generator = define_generator(profile.generator_input_channels, profile.generator, profile.tile_size_px)
     name = "generator_ema" if average and "generator_ema" in payload["models"] else "generator"
     load_weights(generator, payload["models"][name], path=path, name=name)
-    return Synthesizer(freeze(encoder).to(device), freeze(generator).to(device), profile, device, path)
+    return Synthesizer(encoder.to(device), freeze(generator).to(device), profile, device, path)
 
 
 def synthesize(

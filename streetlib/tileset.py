@@ -6,8 +6,8 @@ GeoTIFF per band and tile, :mod:`streetlib.dataset`), or one *packed* file that
 arrays, small enough to travel with a run on another machine (the device runs of
 ``benchmarks/gpu_train.sh``). Every function here takes either.
 
-This module needs only numpy (and torch for :class:`TileDataset`'s items): rasterio is imported
-to read GeoTIFFs, never to read a pack, so training imports on a machine without GDAL.
+This module needs only numpy and scipy (and torch for :class:`TileDataset`'s items): rasterio is
+imported to read GeoTIFFs, never to read a pack, so training imports on a machine without GDAL.
 
 A pack keeps land use and streets exactly; population (the cell mean, as float16 of
 log1p(persons/km²): 0.1 % steps from 1 to 10^5) and elevation (float16, relative to the tile
@@ -242,17 +242,10 @@ def _coarse(array: np.ndarray, factor: int) -> np.ndarray:
 
 def _bilinear(coarse: np.ndarray, factor: int) -> np.ndarray:
     """Cell means (h, w) -> (h * factor, w * factor) float32, bilinear between cell centres, edges held
-    (``torch.nn.functional.interpolate(..., mode="bilinear", align_corners=False)``'s sampling)."""
-    def axis_weights(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        position = np.clip((np.arange(n * factor) + 0.5) / factor - 0.5, 0, n - 1)
-        low = np.floor(position).astype(int)
-        return low, np.minimum(low + 1, n - 1), (position - low).astype(np.float32)
+    (the sampling of ``torch.nn.functional.interpolate(..., mode="bilinear", align_corners=False)``)."""
+    from scipy.ndimage import zoom
 
-    r0, r1, wr = axis_weights(coarse.shape[0])
-    c0, c1, wc = axis_weights(coarse.shape[1])
-    a = coarse.astype(np.float32)
-    rows = a[r0] * (1 - wr)[:, None] + a[r1] * wr[:, None]
-    return rows[:, c0] * (1 - wc) + rows[:, c1] * wc
+    return zoom(coarse.astype(np.float32), factor, order=1, mode="nearest", grid_mode=True)
 
 
 @functools.lru_cache(maxsize=2)

@@ -5,7 +5,7 @@
 # Portland a DEM, Las Palmas full OSM land use; Harrisburg adds a US street pattern.
 # Build offline:
 #   .venv/bin/streetlib data build benchmarks/recipes/world128.yaml --out data/world128 \
-#       --data-root /work/shared/data --offline --quiet
+#       --data-root ../shared/data --offline --quiet
 # All OSM content: (c) OpenStreetMap contributors, ODbL 1.0.
 name: world128
 description: Four world cities at 128 px tiles, for benchmarks/sample_quality.py

@@ -30,7 +30,7 @@ from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
 from streetlib.encoding import target_to_streets
 from streetlib.errors import StreetlibError
-from streetlib.nn import define_autoencoder, define_discriminator, define_generator
+from streetlib.nn import define_discriminator, define_generator
 from streetlib.nn.generator import Generator
 from streetlib.profile import DiscriminatorOptions, Profile, architecture, profile_to_dict
 from streetlib.tileset import load_manifest
@@ -41,6 +41,7 @@ from streetlib.train.checkpoint import (
     check_same_architecture,
     checkpoint_profile,
     freeze,
+    frozen_encoder,
     load_checkpoint,
     load_encoder,
     load_matching,
@@ -137,9 +138,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     start = load_checkpoint(init_from, kind=CGAN) if init_from and payload is None else None
     if payload is not None:
         check_same_architecture(profile, payload, last)
-        encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
-        load_weights(encoder, payload["models"]["encoder"], path=last, name="encoder")
-        freeze(encoder)
+        encoder = frozen_encoder(payload["models"]["encoder"], profile, path=last)
     elif start is not None:
         theirs = architecture(checkpoint_profile(start, init_from))
         ours = architecture(profile)
@@ -147,9 +146,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
             if theirs[key] != ours[key]:
                 raise StreetlibError(f"--init-from {init_from} was trained with a different {key} than profile "
                                      f"{profile.name}; start from a checkpoint of the same encoder")
-        encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
-        load_weights(encoder, start["models"]["encoder"], path=init_from, name="encoder")
-        freeze(encoder)
+        encoder = frozen_encoder(start["models"]["encoder"], profile, path=init_from)
     else:
         ae_path = Path(autoencoder or run_dir / AUTOENCODER / "best.pt")
         if not ae_path.is_file():
@@ -161,7 +158,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                     f"autoencoder {ae_path} was trained with a different {key} than profile {profile.name}; "
                     "train the autoencoder with this profile first"
                 )
-    encoder.append_bands = profile.generator.condition_bands
+        encoder.append_bands = profile.generator.condition_bands
     encoder.to(device=device, memory_format=fmt)
     generator.to(device=device, memory_format=fmt)
     discriminator.to(device=device, memory_format=fmt)

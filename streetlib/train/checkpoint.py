@@ -178,18 +178,24 @@ def set_rng_state(state: Mapping[str, Any]) -> None:
         torch.cuda.set_rng_state_all(state["cuda"])
 
 
+def frozen_encoder(state: Mapping[str, Any], profile: Profile, *, path: str | Path) -> Encoder:
+    """The encoder of ``profile`` with a cGAN checkpoint's ``models["encoder"]`` weights, frozen; it appends
+    the encoded bands to F_s where the profile's G reads them (``generator.condition_bands``)."""
+    encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
+    load_weights(encoder, state, path=path, name="encoder")
+    encoder.append_bands = profile.generator.condition_bands
+    return freeze(encoder)
+
+
 def load_encoder(checkpoint: str | Path, *, device: torch.device | str = "cpu") -> tuple[Encoder, Profile]:
     """The frozen encoder of an autoencoder (``best.pt``/``last.pt``) or cGAN checkpoint, in eval mode."""
     payload = load_checkpoint(checkpoint)
     profile = checkpoint_profile(payload, checkpoint)
+    if payload["kind"] != AUTOENCODER:
+        return frozen_encoder(payload["models"]["encoder"], profile, path=checkpoint).to(device), profile
     autoencoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px)
-    if payload["kind"] == AUTOENCODER:
-        load_weights(autoencoder, payload["models"]["autoencoder"], path=checkpoint, name="autoencoder")
-    else:
-        load_weights(autoencoder.encoder, payload["models"]["encoder"], path=checkpoint, name="encoder")
-        autoencoder.encoder.append_bands = profile.generator.condition_bands
-    encoder = freeze(autoencoder.encoder)
-    return encoder.to(device), profile
+    load_weights(autoencoder, payload["models"]["autoencoder"], path=checkpoint, name="autoencoder")
+    return freeze(autoencoder.encoder).to(device), profile
 
 
 def freeze(module: nn.Module) -> nn.Module:
