@@ -29,7 +29,7 @@ export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 
 .DEFAULT_GOAL := help
-.PHONY: help setup test reproduce data notebooks figures report docs sync lint freeze clean FORCE
+.PHONY: help setup test reproduce reproduce-unlocked data notebooks figures report docs sync lint freeze clean lab FORCE
 
 help:  ## list the targets
 	@grep -hE '^[a-z][a-zA-Z_-]*:.*## ' $(MAKEFILE_LIST) | \
@@ -77,7 +77,7 @@ AE_CKPT    := $(RUN_DIR)/autoencoder/best.pt
 CGAN_CKPT  := $(RUN_DIR)/cgan/last.pt
 AE_TRAIN_DEPS   := $(DATA_DIR)/manifest.json $(NB_MODEL) $(NB_TRAIN_AE)
 CGAN_TRAIN_DEPS := $(AE_CKPT) $(NB_MODEL) $(NB_TRAIN_CGAN)
-NOTEBOOKS  := 01_dataset 02_autoencoder 03_cgan 04_extraction 05_statistics 06_visual
+NOTEBOOKS  := 01_dataset 02_autoencoder 03_cgan 04_extraction 05_statistics 06_visual 07_explore
 EXECUTED   := $(NOTEBOOKS:%=$(NB_OUT)/%.ipynb)
 P_BASE     := -p data_dir $(DATA_DIR) -p figures_dir $(FIGURES)
 P_DATA     := $(P_BASE) -p recipe $(RECIPE) -p seed $(SEED)
@@ -123,13 +123,28 @@ $(NB_OUT)/05_statistics.ipynb: notebooks/05_statistics.ipynb $(CGAN_CKPT) $(NB_C
 $(NB_OUT)/06_visual.ipynb: notebooks/06_visual.ipynb $(CGAN_CKPT) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/extract.py streetlib/graph.py)
 	$(NB_RUN) $< $@ $(P_SAMPLES)
 
-# stage shortcuts: make 01_dataset ... make 06_visual
+# the explore walk-through: one design of the shipped model on the sample recipe, headless
+$(NB_OUT)/07_explore.ipynb: notebooks/07_explore.ipynb $(RECIPE) $(NB_COMMON) $(NB_SYNTH) $(wildcard streetlib/explorer.py streetlib/design.py streetlib/extract.py streetlib/repair.py)
+	$(NB_RUN) $< $@ -p figures_dir $(FIGURES)
+
+# stage shortcuts: make 01_dataset ... make 07_explore
 .PHONY: $(NOTEBOOKS)
 $(NOTEBOOKS): %: $(NB_OUT)/%.ipynb
 
-notebooks: $(EXECUTED)  ## run the six notebooks (only stages whose inputs changed) into outputs/notebooks/
+notebooks: $(EXECUTED)  ## run the seven notebooks (only stages whose inputs changed) into outputs/notebooks/
 
-reproduce: $(EXECUTED)  ## the paper's pipeline and figures, offline on the sample (PROFILE=paper RECIPE=data_recipes/sydney.yaml: paper scale)
+# one reproduce per tree at a time: a second one ends at once with a line (flock(1) of util-linux;
+# the kernel drops the lock when its holder ends, even killed); without flock it runs unguarded
+REPRO_LOCK := outputs/.reproduce.lock
+reproduce:  ## the paper's pipeline and figures, offline on the sample (PROFILE=paper RECIPE=data_recipes/sydney.yaml: paper scale)
+	@mkdir -p $(dir $(REPRO_LOCK))
+	@if command -v flock >/dev/null; then \
+	  flock -n -E 75 $(REPRO_LOCK) $(MAKE) --no-print-directory reproduce-unlocked; status=$$?; \
+	  if [ $$status = 75 ]; then echo "make reproduce: another make reproduce is running in this tree ($(REPRO_LOCK)); wait for it to finish" >&2; fi; \
+	  exit $$status; \
+	else $(MAKE) --no-print-directory reproduce-unlocked; fi
+
+reproduce-unlocked: $(EXECUTED)
 	@echo "reproduce: executed notebooks in $(NB_OUT)/, figures in $(FIGURES)/ (PNG + PDF), run in $(RUN_DIR)/"
 
 figures: $(STAMP) $(DATA_DIR)/manifest.json  ## regenerate every figure from an existing run, without training
@@ -140,6 +155,7 @@ figures: $(STAMP) $(DATA_DIR)/manifest.json  ## regenerate every figure from an 
 	$(NB_RUN) notebooks/04_extraction.ipynb $(NB_OUT)/figures/04_extraction.ipynb $(P_SAMPLES)
 	$(NB_RUN) notebooks/05_statistics.ipynb $(NB_OUT)/figures/05_statistics.ipynb $(P_SAMPLES)
 	$(NB_RUN) notebooks/06_visual.ipynb $(NB_OUT)/figures/06_visual.ipynb $(P_SAMPLES)
+	$(NB_RUN) notebooks/07_explore.ipynb $(NB_OUT)/figures/07_explore.ipynb -p figures_dir $(FIGURES)
 	@echo "figures: $(FIGURES)/ (PNG + PDF)"
 
 $(REPORT): $(EXECUTED) streetlib/notebook.py
@@ -154,6 +170,15 @@ DOC_FIGURES := 01_dataset_tiles 02_autoencoder_reconstructions 03_cgan_samples 0
                06_visual_scene
 docs: $(EXECUTED)  ## regenerate the README figures under docs/ from a reproduce run
 	$(BIN)/python -m streetlib.notebook docs $(FIGURES) $(DOCS) $(DOC_FIGURES)
+
+# JupyterLab opens a paired notebook's .py as a notebook (jupytext), and saving writes both files
+LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings/overrides.json
+$(LAB_SETTINGS): configs/jupyterlab_overrides.json $(STAMP)
+	@mkdir -p $(@D)
+	cp $< $@
+
+lab: $(LAB_SETTINGS)  ## open JupyterLab on the notebooks (07_explore has the interactive app)
+	$(BIN)/jupyter lab --ServerApp.root_dir=$(CURDIR) --LabApp.default_url=/lab/tree/notebooks/07_explore.ipynb
 
 sync: $(STAMP)  ## keep notebook pairs (.ipynb <-> .py) in sync and strip outputs
 	$(BIN)/python -m streetlib.notebook sync notebooks

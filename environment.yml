@@ -33,9 +33,14 @@ dependencies:
       - jupytext==1.19.8
       - ipykernel==7.4.0
       - nbconvert==7.18.0
+      - jupyterlab==4.7.0
+      - ipywidgets==8.1.9
+      - ipyleaflet==0.20.0
+      - voila==0.5.13
       - pytest==9.2.0
       - ruff==0.17.7
       - sknw==0.15
+      - playwright==1.66.0
       - dask==2026.11.0
       - distributed==2026.11.0
       - -e .

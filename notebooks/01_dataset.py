@@ -51,10 +51,12 @@ import pandas as pd
 
 import streetlib
 from streetlib.dataset import build_dataset
-from streetlib.notebook import show, show_table
+from streetlib.notebook import from_repository, show, show_table
 from streetlib.plot import plot_tiles
 from streetlib.recipe import load_recipe
 from streetlib.tileset import load_manifest
+
+from_repository()  # the parameters' paths start at the repository root; JupyterLab runs kernels in notebooks/
 
 print(f"streetlib {streetlib.__version__}, python {sys.executable}")
 

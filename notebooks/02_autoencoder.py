@@ -53,7 +53,7 @@ import torch
 
 from streetlib.errors import StreetlibError
 from streetlib.nn import count_parameters, define_autoencoder
-from streetlib.notebook import show, show_table
+from streetlib.notebook import from_repository, show, show_table
 from streetlib.plot import plot_losses, plot_reconstructions
 from streetlib.profile import load_profile
 from streetlib.train import (
@@ -64,6 +64,8 @@ from streetlib.train import (
     read_losses,
     train_autoencoder,
 )
+
+from_repository()  # the parameters' paths start at the repository root; JupyterLab runs kernels in notebooks/
 
 config = load_profile(profile)
 if seed is not None:

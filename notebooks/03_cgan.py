@@ -55,12 +55,14 @@ from pathlib import Path
 
 from streetlib.errors import StreetlibError
 from streetlib.nn import count_parameters
-from streetlib.notebook import show, spread
+from streetlib.notebook import from_repository, show, spread
 from streetlib.plot import plot_image_files, plot_losses, plot_sample_rows
 from streetlib.profile import load_profile
 from streetlib.synthesize import load_synthesizer
 from streetlib.tileset import load_manifest, read_tile, tile_ids
 from streetlib.train import read_losses, train_cgan
+
+from_repository()  # the parameters' paths start at the repository root; JupyterLab runs kernels in notebooks/
 
 config = load_profile(profile)
 if seed is not None:

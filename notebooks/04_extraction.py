@@ -53,11 +53,13 @@ import pandas as pd
 from streetlib.dataset import tile_street_graphs
 from streetlib.extract import extract_graph, extract_steps
 from streetlib.fidelity import compare_graphs
-from streetlib.notebook import show, show_table, spread
+from streetlib.notebook import from_repository, show, show_table, spread
 from streetlib.plot import plot_extraction_steps
 from streetlib.profile import load_profile
 from streetlib.synthesize import load_synthesizer
 from streetlib.tileset import load_manifest, read_tile, tile_ids
+
+from_repository()  # the parameters' paths start at the repository root; JupyterLab runs kernels in notebooks/
 
 manifest = load_manifest(data_dir)
 split = load_profile(profile).loader.select_split

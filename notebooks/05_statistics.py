@@ -58,12 +58,14 @@ import pandas as pd
 from streetlib.adherence import condition_adherence
 from streetlib.extract import extract_graph
 from streetlib.metrics import PAPER_METRICS, MetricWarning, compare_sets, layout_metrics
-from streetlib.notebook import show, show_table, spread
+from streetlib.notebook import from_repository, show, show_table, spread
 from streetlib.plot import draw_graph, plot_metric_distributions, streets_over_land_use
 from streetlib.profile import load_profile
 from streetlib.repair import repair_connectivity, water_geometry
 from streetlib.synthesize import load_synthesizer
 from streetlib.tileset import load_manifest, read_tile, tile_ids
+
+from_repository()  # the parameters' paths start at the repository root; JupyterLab runs kernels in notebooks/
 
 warnings.simplefilter("ignore", MetricWarning)
 manifest = load_manifest(data_dir)

@@ -53,11 +53,13 @@ import pandas as pd
 from streetlib import legend
 from streetlib.extract import extract_graph
 from streetlib.graph import load_graph, save_graph
-from streetlib.notebook import show, show_table
+from streetlib.notebook import from_repository, show, show_table
 from streetlib.plot import draw_graph, plot_sample_rows, streets_over_land_use
 from streetlib.profile import load_profile
 from streetlib.synthesize import load_synthesizer, pairwise_disagreement
 from streetlib.tileset import load_manifest, read_tile, tile_ids
+
+from_repository()  # the parameters' paths start at the repository root; JupyterLab runs kernels in notebooks/
 
 manifest = load_manifest(data_dir)
 split = load_profile(profile).loader.select_split

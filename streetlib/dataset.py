@@ -42,7 +42,7 @@ from rasterio.transform import Affine
 from tqdm.auto import tqdm
 
 from streetlib import __version__, legend, parallel
-from streetlib.atomic import write_bytes_atomic, write_json_atomic
+from streetlib.atomic import locked, write_bytes_atomic, write_json_atomic
 from streetlib.errors import StreetlibError
 from streetlib.rasterize import (
     land_use_from_buildings,
@@ -81,6 +81,9 @@ class AreaSources:
     flags: dict[str, str]
     dem: tuple[DemWindow, ...] = ()  # the DEM files' windows over the area, read once
     land_use_from: str = "osm"  # "census": land use is the Mesh Block category (see rasterize_tile)
+    # where the OSM source has data, in ``crs`` (None: everywhere); outside it the land is "other"
+    # and no sea is drawn, since a coastline that ends at an extract's edge cannot tell sea from land there
+    coverage: shapely.Polygon | None = None
 
 
 # --------------------------------------------------------------------------- build
@@ -125,7 +128,14 @@ def build_dataset(
     Dask builds write identical files and manifests.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    # a second build into the same folder would delete the first one's tiles under it
+    with locked(out, what="data build"):
+        return _build_dataset(recipe, out, progress=progress, workers=workers, scheduler=scheduler,
+                              cache_dir=cache_dir, data_root=data_root, offline=offline)
+
+
+def _build_dataset(recipe: Recipe, out: Path, *, progress, workers, scheduler, cache_dir, data_root, offline
+                   ) -> dict[str, Any]:
     (out / MANIFEST).unlink(missing_ok=True)
     if (out / "tiles").exists():
         shutil.rmtree(out / "tiles")
@@ -308,7 +318,8 @@ def rasterize_tile(recipe: Recipe, context: AreaSources, tile: Tile) -> dict[str
     grow = box.buffer(recipe.street_width_px * recipe.resolution_m, join_style="mitre")
     streets = _clip(context.streets, grow)
     land_use_polygons = _clip(context.land_use, box)
-    sea = landuse_source.sea_polygons(context.coastline, box)
+    covered = box if context.coverage is None else box.intersection(context.coverage)
+    sea = landuse_source.sea_polygons(context.coastline, covered) if not covered.is_empty else []
     bands = {
         "streets": rasterize_streets(streets.geometry, tile.transform, tile.shape, width_px=recipe.street_width_px),
     }

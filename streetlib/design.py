@@ -29,10 +29,13 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
+import geopandas as gpd
 import networkx as nx
 import numpy as np
 import pandas as pd
+import pyproj
 import rasterio
+import shapely
 from rasterio.transform import Affine, from_origin
 
 from streetlib.atomic import atomic_path
@@ -55,6 +58,8 @@ class RegionConditions:
     crs: str
     streets: np.ndarray | None = None  # uint8 (H, W) 255 street: the real layout, if any
     flags: tuple[str, ...] = ()
+    # the real street centre lines with their OSM ``highway`` class, in ``crs``, when read from a recipe
+    street_lines: gpd.GeoDataFrame | None = dataclasses.field(default=None, compare=False, repr=False)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -67,6 +72,24 @@ class RegionConditions:
     @property
     def area_km2(self) -> float:
         return self.shape[0] * self.shape[1] * self.resolution_m**2 / 1e6
+
+
+def parse_bbox(text: str) -> tuple[float, float, float, float]:
+    """``"west,south,east,north"`` in degrees -> a tuple; a one-line :class:`StreetlibError` otherwise.
+
+    >>> parse_bbox("26.93, 60.52, 26.97, 60.54")
+    (26.93, 60.52, 26.97, 60.54)
+    """
+    try:
+        values = tuple(float(v) for v in str(text).split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 4:
+        raise StreetlibError(f"bbox must be four numbers west,south,east,north in degrees, got {text!r}")
+    west, south, east, north = values
+    if not (-180 <= west < east <= 180 and -90 <= south < north <= 90):
+        raise StreetlibError(f"bbox must be west,south,east,north with west < east and south < north, got {text!r}")
+    return values
 
 
 def region_conditions(recipe, bbox: Sequence[float], *, area: str | None = None) -> RegionConditions:
@@ -84,7 +107,7 @@ def region_conditions(recipe, bbox: Sequence[float], *, area: str | None = None)
     recipe's CRS (the local UTM zone by default).
     """
     from streetlib.dataset import rasterize_tile, read_area
-    from streetlib.tiles import Tile
+    from streetlib.tiles import Tile, local_crs, project_bounds
 
     west, south, east, north = (float(v) for v in bbox)
     if not (-180 <= west < east <= 180 and -90 <= south < north <= 90):
@@ -93,22 +116,89 @@ def region_conditions(recipe, bbox: Sequence[float], *, area: str | None = None)
     if area is not None and area not in choices:
         raise StreetlibError(f"recipe has no area {area!r}; areas: {', '.join(choices)}")
     source = choices[area] if area else recipe.areas[0]
-    context = read_area(recipe, dataclasses.replace(source, bbox=(west, south, east, north)))
-    minx, miny, maxx, maxy = context.bounds
     res = recipe.resolution_m
+    # the grid's size before any source is read: a region too small is refused at once
+    minx, miny, maxx, maxy = project_bounds((west, south, east, north), local_crs((west, south, east, north), recipe.crs))
     rows, cols = int((maxy - miny) // res), int((maxx - minx) // res)
     if min(rows, cols) < 8:
         raise StreetlibError(f"bbox {tuple(bbox)} is only {cols} x {rows} px at {res} m; give a larger region")
+    coverage = _coverage_of(source, (west, south, east, north))
+    context = read_area(recipe, dataclasses.replace(source, bbox=(west, south, east, north)))
+    if coverage is not None:
+        to_grid = pyproj.Transformer.from_crs("EPSG:4326", context.crs, always_xy=True)
+        outline = shapely.segmentize(shapely.box(*coverage), 0.01)  # its edges curve in the grid's CRS
+        context = dataclasses.replace(context, coverage=shapely.transform(
+            outline, lambda xy: np.column_stack(to_grid.transform(xy[:, 0], xy[:, 1]))))
+    minx, miny, maxx, maxy = context.bounds
+    rows, cols = int((maxy - miny) // res), int((maxx - minx) // res)
     # a square tile covering the region, cropped back: rasterize_tile works on square tiles
     side = max(rows, cols)
     tile = Tile(id="region", area=source.name, crs=context.crs, transform=from_origin(minx, maxy, res, res),
                 size_px=side, col=0, row=0)
     bands = {name: band[:rows, :cols] for name, band in rasterize_tile(recipe, context, tile).items()}
     flags = tuple(f"{k}:{v}" for k, v in context.flags.items() if v not in ("census", "dem"))
+    lines = context.streets.clip((minx, maxy - rows * res, minx + cols * res, maxy)).explode(index_parts=False)
     return RegionConditions(
         landuse=bands["landuse"], population=bands["population"], elevation=bands["elevation"],
         transform=tile.transform, crs=context.crs, streets=bands["streets"], flags=flags,
+        street_lines=lines[lines.geom_type == "LineString"].reset_index(drop=True),
     )
+
+
+def online_region(*, bbox: Sequence[float] | None = None, place: str | None = None):
+    """A recipe that reads a region from OpenStreetMap online, and its bbox, for a bbox or a place name.
+
+    Land use, buildings (the population proxy), coastline and the real streets come from
+    Overpass for the bbox (a place is geocoded by Nominatim to its bounding box first); no DEM,
+    so the elevation is flagged missing. The grid and the rasters follow the shipped model's
+    training recipe (5 m/px, 3 px streets, land use implied by buildings within 25 m: the
+    :class:`streetlib.recipe.Recipe` defaults). Offline (``$STREETLIB_OFFLINE=1``) it refuses in
+    one line.
+
+    Returns
+    -------
+    (recipe, bbox): pass both to :func:`region_conditions`.
+    """
+    import os
+
+    from streetlib.recipe import Area, Recipe
+    from streetlib.sources.download import OFFLINE_ENV
+    from streetlib.sources.osm import geocode_bbox
+
+    if (bbox is None) == (place is None):
+        raise StreetlibError("give a bbox (west,south,east,north) or a place name, not both")
+    if os.environ.get(OFFLINE_ENV, "") not in ("", "0"):
+        raise StreetlibError("a region without a recipe is read from OpenStreetMap online, and this run is offline "
+                             f"(${OFFLINE_ENV}); use --recipe with local files, e.g. data_recipes/sample.yaml")
+    bbox = tuple(float(v) for v in bbox) if bbox is not None else geocode_bbox(place)
+    recipe = Recipe(name="online", description=f"OpenStreetMap online for {place or bbox}",
+                    areas=(Area(name="online", bbox=bbox),))
+    return recipe, bbox
+
+
+def _coverage_of(area, bbox: tuple[float, float, float, float]) -> tuple[float, float, float, float] | None:
+    """The part of the world a region's local OSM extract covers; refuses a bbox outside it, warns of one
+    that reaches beyond it (the land there is marked "other", which the model reads as unknown)."""
+    import warnings
+
+    from streetlib.sources.osm import extract_bounds
+
+    if not isinstance(area.osm, str):
+        return None  # Overpass, or a download not fetched yet: the data covers what was asked for
+    coverage = extract_bounds(area.osm)
+    if coverage is None:
+        return None
+    region, covered = shapely.box(*bbox), shapely.box(*coverage)
+    share = region.intersection(covered).area / region.area
+    where = ",".join(f"{v:.4f}" for v in coverage)
+    if share == 0:
+        raise StreetlibError(f"bbox {tuple(bbox)} lies outside the data of area {area.name}: its OSM extract "
+                             f"{area.osm} covers {where} (west,south,east,north); choose a bbox inside it")
+    if share < 0.99:
+        warnings.warn(f"bbox reaches beyond the data of area {area.name}: its OSM extract covers {where}, "
+                      f"{share:.0%} of the bbox; outside it the land is marked unknown and no sea is drawn",
+                      stacklevel=3)
+    return coverage
 
 
 def save_conditions(directory: str | Path, conditions: RegionConditions) -> list[Path]:
@@ -298,6 +388,92 @@ def layout_summary(G: nx.Graph, raster: np.ndarray, conditions: RegionConditions
     return row
 
 
+@dataclasses.dataclass(frozen=True)
+class Layout:
+    """One designed layout of a region: its raster, its street graph and its statistics."""
+
+    name: str  # design_XX
+    raster: np.ndarray  # uint8 (H, W), 0..255, > 127 street, on the conditions' grid
+    graph: nx.Graph  # in ``conditions.crs``; edges with ``length`` (m), ``geometry``, ``road_class`` (a guess)
+    summary: dict[str, float]  # :func:`layout_summary` plus the largest-component shares before/after repair
+    conditions: RegionConditions
+    seed: int
+
+    def explore(self, **kwargs):
+        """A map of this layout over the region's land use and real streets (:func:`streetlib.explorer.layout_map`)."""
+        from streetlib.explorer import layout_map
+
+        return layout_map(self.conditions, [self], **kwargs)
+
+
+def iter_layouts(
+    synth,
+    conditions: RegionConditions,
+    *,
+    n: int = 4,
+    dropout: float | None = None,
+    where: str | Sequence[str] = "all",
+    seed: int = 0,
+    repair: bool = True,
+    progress: bool = True,
+):
+    """Design ``n`` layouts one after the other (layout ``k`` uses seed ``seed + k``): yields :class:`Layout`.
+
+    Each is ready as soon as it is yielded, so an interactive caller can show the first while
+    the next is computed; :func:`design_region` writes them all.
+    """
+    for k in range(n):
+        raster = synthesize_region(synth, conditions, n=1, dropout=dropout, where=where, seed=seed + k, progress=progress)[0]
+        G, info = layout_graph(raster, conditions, repair=repair)
+        yield Layout(name=f"design_{k:02d}", raster=raster, graph=G, summary={**info, **layout_summary(G, raster, conditions)},
+                     conditions=conditions, seed=seed + k)
+
+
+def real_summary(conditions: RegionConditions) -> dict[str, float] | None:
+    """:func:`layout_summary` of the region's real streets, extracted like a design; ``None`` without them."""
+    from streetlib.extract import extract_graph
+
+    if conditions.streets is None or not conditions.streets.any():
+        return None
+    real = extract_graph(conditions.streets, transform=conditions.transform, crs=conditions.crs)
+    return layout_summary(real, conditions.streets, conditions)
+
+
+def write_layout(layout: Layout, out_dir: str | Path, *, scene: bool = False) -> list[Path]:
+    """Write one layout as ``streetlib design`` does: ``NAME.tif``, ``.gpkg``, ``.shp``, ``.geojson``, ``.png``/``.pdf``
+    (and ``NAME.glb`` + ``NAME.html`` with ``scene``); every file atomically. Returns the paths written."""
+    import matplotlib.pyplot as plt
+
+    from streetlib.dataset import write_geotiff
+    from streetlib.graph import save_graph
+    from streetlib.plot import plot_design, save_figure
+
+    out, stem, conditions = Path(out_dir), layout.name, layout.conditions
+    out.mkdir(parents=True, exist_ok=True)
+    write_geotiff(out / f"{stem}.tif", layout.raster, conditions.transform, conditions.crs)
+    written = [out / f"{stem}.tif"]
+    for suffix in (".gpkg", ".shp", ".geojson"):
+        written += save_graph(layout.graph, out / f"{stem}{suffix}")
+    figure = plot_design(layout.raster, layout.graph, conditions.landuse, conditions.transform, title=stem)
+    written += save_figure(figure, out / f"{stem}.png")
+    plt.close(figure)
+    if scene and layout.graph.number_of_edges():
+        from streetlib.scene import build_scene, write_scene, write_viewer
+
+        glb = write_scene(build_scene(layout.graph, conditions, seed=layout.seed), out / f"{stem}.glb")
+        written += [glb, write_viewer(glb, out / f"{stem}.html")]
+    return written
+
+
+def write_metrics(out_dir: str | Path, layouts: Sequence[Layout], real: dict[str, float] | None) -> pd.DataFrame:
+    """``metrics.csv``: one row per layout, plus ``real`` first when known; written atomically, returned."""
+    rows = ([{"layout": "real", **real}] if real is not None else []) + [{"layout": x.name, **x.summary} for x in layouts]
+    table = pd.DataFrame(rows).set_index("layout")
+    with atomic_path(Path(out_dir) / "metrics.csv") as tmp:
+        table.to_csv(tmp)
+    return table
+
+
 def design_region(
     synth,
     conditions: RegionConditions,
@@ -346,32 +522,12 @@ def design_region(
     >>> {"design_00.gpkg", "design_00.shp", "design_00.geojson", "design_00.tif"} <= {p.name for p in Path(out).iterdir()}
     True
     """
-    from streetlib.dataset import write_geotiff
-    from streetlib.extract import extract_graph
-    from streetlib.graph import save_graph
-    from streetlib.plot import plot_design, save_figure
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     save_conditions(out / "conditions", conditions)
-    rasters = synthesize_region(synth, conditions, n=n, dropout=dropout, where=where, seed=seed, progress=progress)
-    rows = []
-    if conditions.streets is not None and conditions.streets.any():
-        real = extract_graph(conditions.streets, transform=conditions.transform, crs=conditions.crs)
-        rows.append({"layout": "real", **layout_summary(real, conditions.streets, conditions)})
-    for k, raster in enumerate(rasters):
-        stem = f"design_{k:02d}"
-        G, info = layout_graph(raster, conditions, repair=repair)
-        write_geotiff(out / f"{stem}.tif", raster, conditions.transform, conditions.crs)
-        for suffix in (".gpkg", ".shp", ".geojson"):
-            save_graph(G, out / f"{stem}{suffix}")
-        save_figure(plot_design(raster, G, conditions.landuse, conditions.transform, title=stem), out / f"{stem}.png")
-        if scene and G.number_of_edges():
-            from streetlib.scene import build_scene, write_scene, write_viewer
-
-            write_viewer(write_scene(build_scene(G, conditions, seed=seed + k), out / f"{stem}.glb"), out / f"{stem}.html")
-        rows.append({"layout": stem, **info, **layout_summary(G, raster, conditions)})
-    table = pd.DataFrame(rows).set_index("layout")
-    with atomic_path(out / "metrics.csv") as tmp:
-        table.to_csv(tmp)
-    return table
+    layouts = []
+    for layout in iter_layouts(synth, conditions, n=n, dropout=dropout, where=where, seed=seed, repair=repair,
+                               progress=progress):
+        write_layout(layout, out, scene=scene)
+        layouts.append(layout)
+    return write_metrics(out, layouts, real_summary(conditions))

@@ -23,8 +23,6 @@ a rename), and :func:`load_graph` rebuilds the same graph from it.
 
 from __future__ import annotations
 
-import os
-import tempfile
 import warnings
 from collections.abc import Iterable
 from pathlib import Path
@@ -37,7 +35,7 @@ import pandas as pd
 import shapely
 import shapely.ops
 
-from streetlib.atomic import atomic_path
+from streetlib.atomic import atomic_folder, atomic_path
 from streetlib.errors import StreetlibError
 
 __all__ = [
@@ -328,21 +326,11 @@ def _atomic(target: Path, write) -> None:
 
 
 def _write_shapefile(frame: gpd.GeoDataFrame, target: Path) -> list[Path]:
-    # a Shapefile is several files: write them in a temporary folder beside
-    # the target, then rename each into place
-    folder = Path(tempfile.mkdtemp(prefix=f".{target.stem}.", dir=target.parent))
-    try:
+    # a Shapefile is several files, which GDAL names itself
+    with atomic_folder(target.parent) as folder:
         frame.to_file(folder / target.name, driver="ESRI Shapefile", engine="pyogrio")
-        written = []
-        for part in sorted(folder.iterdir()):
-            final = target.with_suffix(part.suffix)
-            os.replace(part, final)
-            written.append(final)
-        return sorted(written, key=lambda p: p.suffix != ".shp")
-    finally:
-        for leftover in folder.iterdir():
-            leftover.unlink()
-        folder.rmdir()
+        parts = [target.with_suffix(part.suffix) for part in folder.iterdir()]
+    return sorted(parts, key=lambda p: p.suffix != ".shp")
 
 
 def _file_ready(frame: gpd.GeoDataFrame) -> gpd.GeoDataFrame:

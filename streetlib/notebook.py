@@ -3,6 +3,8 @@
 Notebooks are thin drivers of :mod:`streetlib` (their figures come from
 :mod:`streetlib.plot`); the tooling around them lives here:
 
+* :func:`from_repository` -- work from the repository root, where the parameters' paths
+  start, also when JupyterLab starts the kernel in ``notebooks/``;
 * :func:`show` -- save a figure to ``figures/`` (PNG + PDF) and display it inline,
   whatever the matplotlib backend (the Makefile exports ``MPLBACKEND=Agg``);
 * :func:`check_pairs` / :func:`sync_pairs` -- keep ``NN_name.ipynb`` and its
@@ -32,11 +34,12 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from streetlib.atomic import write_text_atomic
+from streetlib.atomic import atomic_path, write_text_atomic
 
 __all__ = [
     "KERNEL",
     "build_report",
+    "from_repository",
     "spread",
     "check_pairs",
     "notebook_pairs",
@@ -54,6 +57,18 @@ TEXT_FORMAT = "py:percent"
 
 
 # --------------------------------------------------------------------------- inside a notebook
+
+
+def from_repository() -> Path:
+    """Change to the repository root when the kernel runs in its ``notebooks/`` folder; returns the cwd.
+
+    A notebook's paths (``data/sample``, ``runs/sample``) are relative to the root, where ``make``
+    and papermill run it; JupyterLab starts each kernel in the notebook's own folder.
+    """
+    here = Path.cwd()
+    if here.name == "notebooks" and (here.parent / "Makefile").is_file() and (here.parent / "streetlib").is_dir():
+        os.chdir(here.parent)
+    return Path.cwd()
 
 
 def show(fig, name: str | None = None, *, figures_dir: str | Path | None = "figures", dpi: int = 150) -> None:
@@ -245,27 +260,24 @@ def run_notebook(
     import papermill
 
     input_path, output_path = Path(input_path), Path(output_path)
-    output_path.parent.mkdir(parents=True, exist_ok=True)
-    partial = output_path.with_name(f".{output_path.stem}.partial.ipynb")
     failed = output_path.with_name(f"{output_path.stem}.failed.ipynb")
-    for stale in (partial, failed):
-        stale.unlink(missing_ok=True)
-    try:
-        papermill.execute_notebook(
-            str(input_path),
-            str(partial),
-            parameters=dict(parameters or {}),
-            kernel_name=KERNEL,
-            cwd=str(cwd) if cwd is not None else None,
-            log_output=log_output,
-            progress_bar=False,
-            execution_timeout=timeout_s,
-        )
-    except BaseException:
-        if partial.exists():
-            os.replace(partial, failed)
-        raise
-    os.replace(partial, output_path)
+    failed.unlink(missing_ok=True)
+    with atomic_path(output_path) as partial:
+        try:
+            papermill.execute_notebook(
+                str(input_path),
+                str(partial),
+                parameters=dict(parameters or {}),
+                kernel_name=KERNEL,
+                cwd=str(cwd) if cwd is not None else None,
+                log_output=log_output,
+                progress_bar=False,
+                execution_timeout=timeout_s,
+            )
+        except BaseException:
+            if partial.exists():  # kept for reading: it shows the failing cell
+                os.replace(partial, failed)
+            raise
     return output_path
 
 

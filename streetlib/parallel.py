@@ -112,9 +112,30 @@ _FUNC: Callable[..., Any] | None = None
 _SHARED: tuple = ()
 
 
-def _init_worker(func: Callable[..., Any], shared: tuple) -> None:
+def _init_worker(func: Callable[..., Any], shared: tuple, parent: int) -> None:
     global _FUNC, _SHARED
+    _end_with_parent(parent)
     _FUNC, _SHARED = func, shared
+
+
+def _end_with_parent(parent: int) -> None:
+    """Have the kernel end this worker when the process that started it dies (Linux ``PR_SET_PDEATHSIG``).
+
+    A pool's workers wait for jobs on a pipe; when their parent is killed (SIGKILL, out of
+    memory) nobody closes it, and they would sleep on as orphans holding their memory.
+    """
+    import ctypes
+    import signal
+    import sys
+
+    if sys.platform != "linux":
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the request took effect
+        os._exit(1)
 
 
 def _run_in_worker(item: Any) -> Any:
@@ -123,7 +144,7 @@ def _run_in_worker(item: Any) -> Any:
 
 
 def _pool_map(func, items, shared, workers) -> Iterator[Any]:
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(func, shared))
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(func, shared, os.getpid()))
     try:
         yield from _in_order(lambda item: pool.submit(_run_in_worker, item), items, AHEAD_PER_WORKER * workers,
                              cancel=lambda futures: [f.cancel() for f in futures])

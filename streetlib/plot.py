@@ -105,6 +105,8 @@ def plot_tiles(dataset: str | Path, *, n: int = 4, split: str = "all", tile_ids:
 #: the paper's colours in its statistical comparison figure
 REAL_COLOUR = "tab:orange"
 SYNTHESIZED_COLOUR = "tab:blue"
+#: one colour per designed layout of a region (maps and figures), none of them the real streets' orange
+LAYOUT_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f")
 
 
 def plot_metric_distributions(
@@ -171,6 +173,45 @@ def plot_metric_distributions(
             ax.axvline(x.mean(), color=colour, linestyle="--", linewidth=1)
         ax.set_ylabel("density")
     axes.ravel()[0].legend(fontsize="small", frameon=False)
+    fig.tight_layout()
+    return fig
+
+
+def plot_layout_statistics(table: pd.DataFrame, *, metrics: Sequence[str] | None = None,
+                           colours: Sequence[str] | None = None) -> Figure:
+    """The paper's statistics of a few layouts of one region beside its real streets (a small figure).
+
+    Parameters
+    ----------
+    table : one row per layout (index: layout names), ``real`` among them when known, as
+        :func:`streetlib.design.write_metrics` returns
+    metrics : columns to draw (default :data:`streetlib.metrics.PAPER_METRICS`)
+    colours : one colour per designed layout, in row order (default :data:`LAYOUT_COLOURS`)
+
+    Returns
+    -------
+    matplotlib.figure.Figure, one panel per metric: a dot per layout, the real value as a dashed
+    line, so that a handful of samples reads at a glance where histograms would be empty.
+    """
+    from streetlib.metrics import METRIC_LABELS, PAPER_METRICS
+
+    metrics = list(PAPER_METRICS if metrics is None else metrics)
+    designs = [name for name in table.index if name != "real"]
+    colours = list(colours or LAYOUT_COLOURS)
+    fig, axes = plt.subplots(1, len(metrics), figsize=(1.9 * len(metrics), 2.2), squeeze=False)
+    for ax, name in zip(axes.ravel(), metrics):
+        ax.set_title(METRIC_LABELS.get(name, name).split(" $")[0].split(" (")[0], fontsize="small")
+        ax.tick_params(labelsize="x-small")
+        ax.set_xticks([])
+        if "real" in table.index and np.isfinite(table.at["real", name]):
+            ax.axhline(table.at["real", name], color=REAL_COLOUR, linestyle="--", linewidth=1.2, label="real")
+        for k, design in enumerate(designs):
+            value = table.at[design, name] if name in table.columns else np.nan
+            if np.isfinite(value):
+                ax.plot([k], [value], "o", color=colours[k % len(colours)], label=design)
+        ax.set_xlim(-0.8, max(len(designs), 1) - 0.2)
+        ax.set_ylim(0, 1.15 * max(ax.get_ylim()[1], 1e-9))  # from zero: every statistic is >= 0
+    axes.ravel()[0].legend(fontsize="xx-small", frameon=False, loc="best")
     fig.tight_layout()
     return fig
 

@@ -138,6 +138,9 @@ class DiscriminatorOptions:
     norm: Literal["batch", "instance", "none", "spectral"] = "batch"  # D's blocks (paper: BatchNorm); spectral = every conv spectrally normalised
     scores: Literal["patch", "position"] = "patch"  # one score per patch, or per 1/8-resolution position in it
     input_noise: float = 0.0  # std of Gaussian noise on D's inputs while training (instance noise); 0 = paper
+    # std (px) of a Gaussian blur of every street image D sees while training, real and fake: real strokes are
+    # exactly -1/+1, G's are not, and a D that can tell them apart by their values alone need not judge layout
+    input_blur_px: float = 0.0
     # further discriminators of the same design on the tile average-pooled 2x, 4x, ... (pix2pixHD); the coarsest
     # one's patch is the whole pooled tile, so it sees a whole tile's density with its conditions; 1 = the paper's
     scales: int = 1
@@ -194,6 +197,10 @@ class Phase:
     # G(F, z2)| / mean |z1 - z2|, diversity_cap); needs generator.latent_channels > 0; 0 = off
     diversity_weight: float = 0.0
     diversity_cap: float = 0.5
+    # cGAN only: weight of L1 between the street share of G's tile and of the real one over cells of
+    # density_cell_px (streetlib.train.losses.density_loss: how much street, not where); 0 = the paper
+    density_weight: float = 0.0
+    density_cell_px: int = 16
 
 
 @dataclasses.dataclass(frozen=True)
@@ -251,12 +258,18 @@ class Profile:
                 raise StreetlibError(f"{where}: {phase}.optim.decay_from must be >= 0, got {p.optim.decay_from}")
             if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every, p.snapshot_every) < 0:
                 raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate/snapshot_every >= 0")
-            if min(p.l1_weight, p.cldice_weight, p.feature_matching_weight, p.diversity_weight) < 0 or p.diversity_cap <= 0:
-                raise StreetlibError(f"{where}: {phase}: l1, cldice, feature_matching and diversity weights must be >= 0, "
-                                     "diversity_cap > 0")
+            if min(p.l1_weight, p.cldice_weight, p.feature_matching_weight, p.diversity_weight, p.density_weight) < 0 \
+                    or p.diversity_cap <= 0 or p.density_cell_px < 1:
+                raise StreetlibError(f"{where}: {phase}: l1, cldice, feature_matching, diversity and density weights must be "
+                                     ">= 0, diversity_cap > 0 and density_cell_px >= 1")
             if not 0 <= p.ema_decay < 1:
                 raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
 
+        if min(self.discriminator.input_noise, self.discriminator.input_blur_px) < 0:
+            raise StreetlibError(f"{where}: discriminator.input_noise and input_blur_px must be >= 0 (0 = off)")
+        if self.train_cgan.density_weight > 0 and self.tile_size_px % self.train_cgan.density_cell_px:
+            raise StreetlibError(f"{where}: train_cgan.density_cell_px ({self.train_cgan.density_cell_px}) must divide "
+                                 f"tile_size_px ({self.tile_size_px})")
         if self.train_cgan.diversity_weight > 0 and self.generator.latent_channels < 1:
             raise StreetlibError(f"{where}: train_cgan.diversity_weight needs generator.latent_channels >= 1 "
                                  "(a term on two latent codes needs a latent code)")

@@ -240,3 +240,18 @@ def test_design_outputs_open_in_geopandas_in_the_region_crs(tmp_path, real_regio
     nodes = gpd.read_file(tmp_path / "out" / "design_00.gpkg", layer="nodes")
     assert "degree" in nodes.columns and nodes.crs.to_string() == real_region.crs
     assert (tmp_path / "out" / "design_00.png").is_file() and (tmp_path / "out" / "metrics.csv").is_file()
+
+
+def test_a_bbox_beyond_its_extract_says_so_and_the_land_outside_is_not_sea(helsinki_pbf):
+    from streetlib.recipe import load_recipe
+
+    recipe = load_recipe(Path(__file__).resolve().parents[1] / "data_recipes" / "sample.yaml")
+    # the bundled Helsinki extract covers 24.935-24.953 E, 60.164-60.179 N; this bbox is about three times as large
+    with pytest.warns(UserWarning, match=r"reaches beyond the data of area helsinki: its OSM extract covers "
+                                         r"24\.9352,60\.1642,24\.9534,60\.1791, 31% of the bbox"):
+        conditions = region_conditions(recipe, (24.925, 60.160, 24.963, 60.183), area="helsinki")
+    on_water = np.mean(conditions.landuse[conditions.streets > 0] == 8)
+    assert on_water < 0.02  # the coastline that ends at the extract's edge no longer floods the region
+    assert np.mean(conditions.landuse == 8) < 0.2
+    with pytest.raises(StreetlibError, match="lies outside the data of area helsinki.*choose a bbox inside it"):
+        region_conditions(recipe, (25.10, 60.30, 25.12, 60.31), area="helsinki")

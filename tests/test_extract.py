@@ -408,3 +408,26 @@ def test_extraction_figure():
     fig = plot_extraction_steps(steps, window=(60, 140, 60, 140))
     assert len(fig.axes) == 6
     assert [ax.get_title()[:3] for ax in fig.axes] == ["(a)", "(b)", "(c)", "(d)", "(e)", "(f)"]
+
+
+def test_a_drawing_with_dark_streets_is_refused_in_one_line_and_read_with_invert(tmp_path, capsys):
+    from streetlib.cli import main
+
+    # a cross and a circle, 3 px strokes: white on black, and the same drawn black on white
+    light = np.zeros((256, 256), np.uint8)
+    cv2.line(light, (20, 128), (236, 128), 255, 3)
+    cv2.line(light, (128, 20), (128, 236), 255, 3)
+    cv2.circle(light, (128, 128), 70, 255, 3)
+    for name, image in (("light.png", light), ("dark.png", 255 - light)):
+        cv2.imwrite(str(tmp_path / name), image)
+    assert main(["extract", str(tmp_path / "light.png"), "--out", str(tmp_path / "light.gpkg")]) == 0
+    expected = capsys.readouterr().out.split(": ", 1)[1].split(" -> ")[0]
+    assert "5 intersections, 4 dead ends" in expected
+    assert main(["extract", str(tmp_path / "dark.png"), "--out", str(tmp_path / "dark.gpkg")]) == 2
+    error = capsys.readouterr().err.strip()
+    assert "\n" not in error and "of the pixels are street" in error and "--invert" in error
+    assert not (tmp_path / "dark.gpkg").exists()
+    assert main(["extract", str(tmp_path / "dark.png"), "--invert", "--out", str(tmp_path / "dark.gpkg")]) == 0
+    assert capsys.readouterr().out.split(": ", 1)[1].split(" -> ")[0] == expected
+    assert main(["extract", str(tmp_path / "light.png"), "--invert", "--out", str(tmp_path / "x.gpkg")]) == 2
+    assert "drop it" in capsys.readouterr().err

@@ -30,6 +30,7 @@ STAGES: dict[str, tuple[str, ...]] = {
     "04_extraction": ("03_cgan",),
     "05_statistics": ("03_cgan",),
     "06_visual": ("03_cgan",),
+    "07_explore": (),
 }
 
 
@@ -126,6 +127,7 @@ TINY_PARAMETERS: dict[str, dict] = {
     "04_extraction": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
     "05_statistics": {"n_samples": 1, "n_tiles": 2, "device": "cpu"},
     "06_visual": {"n_samples": 2, "device": "cpu", "scene_bbox": "26.936,60.524,26.946,60.529"},
+    "07_explore": {"bbox": "26.936,60.524,26.946,60.529", "n_layouts": 1},  # the shipped model on 0.5 km²
 }
 
 _done: dict[str, Path] = {}
@@ -137,7 +139,9 @@ def _run(name: str, tiny: dict) -> Path:
     for before in STAGES[name]:
         _run(before, tiny)
     parameters = {"data_dir": tiny["data_dir"], "figures_dir": tiny["figures_dir"], "seed": 0}
-    if name != "01_dataset":
+    if name == "07_explore":  # a region from the sample recipe, not the dataset
+        parameters = {"figures_dir": tiny["figures_dir"], "seed": 0, "out_dir": str(tiny["out"] / "explore")}
+    elif name != "01_dataset":
         parameters.update(profile=tiny["profile"], run_dir=tiny["run_dir"])
     parameters.update(TINY_PARAMETERS[name])
     out = tiny["out"] / f"{name}.ipynb"
@@ -159,6 +163,8 @@ def test_notebook_runs_headless(name, tiny):
     assert figures, f"{name} wrote no figure named {name}_*.png"
     for png in figures:
         assert png.with_suffix(".pdf").exists()
+    if name == "07_explore":  # the app's Export ran headless
+        assert (tiny["out"] / "explore" / "design_00.gpkg").is_file()
 
 
 @pytest.mark.slow
@@ -213,8 +219,10 @@ def test_parameters_cell_names_are_documented():
         json.dumps(sorted(names))
 
 
-def test_make_reproduce_plans_the_six_stages(tmp_path):
-    """`make -n reproduce` into an empty output folder runs all six notebooks, training in 02 and 03."""
+def test_make_reproduce_plans_the_seven_stages(tmp_path):
+    """`make -n reproduce` into an empty output folder runs all seven notebooks, training in 02 and 03
+    (planned through reproduce-unlocked, what reproduce runs once it holds the tree's lock, so that a
+    reproduce running in this tree does not fail the test)."""
     import shutil
     import subprocess
 
@@ -222,7 +230,7 @@ def test_make_reproduce_plans_the_six_stages(tmp_path):
         pytest.skip("make not installed")
     out = tmp_path / "nb"
     plan = subprocess.run(
-        ["make", "-n", "-o", ".venv/.installed", "reproduce", f"NB_OUT={out}", f"RUN_DIR={tmp_path / 'run'}"],
+        ["make", "-n", "-o", ".venv/.installed", "reproduce-unlocked", f"NB_OUT={out}", f"RUN_DIR={tmp_path / 'run'}"],
         cwd=REPO, capture_output=True, text=True, check=True,
     ).stdout
     runs = [line for line in plan.splitlines() if "streetlib.notebook run" in line]

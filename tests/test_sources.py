@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import bz2
-import json
-import threading
-from http.server import BaseHTTPRequestHandler, HTTPServer
 
 import numpy as np
 import pytest
@@ -83,55 +80,10 @@ def test_helsinki_has_coastline_and_water(helsinki_pbf):
     assert (codes == legend.WATER).any() and (codes == legend.RESIDENTIAL).any()
 
 
-class _Overpass(BaseHTTPRequestHandler):
-    """A loopback stand-in for an Overpass API answering every query with two ways."""
-
-    body = json.dumps(
-        {
-            "elements": [
-                {"type": "node", "id": 1, "lat": 60.17, "lon": 24.94},
-                {"type": "node", "id": 2, "lat": 60.17, "lon": 24.96},
-                {"type": "node", "id": 3, "lat": 60.18, "lon": 24.96},
-                {"type": "way", "id": 10, "nodes": [1, 2], "tags": {"highway": "residential"}},
-                {"type": "way", "id": 11, "nodes": [2, 3], "tags": {"highway": "footway"}},
-            ]
-        }
-    ).encode()
-    requests: list[str] = []
-
-    def do_POST(self):  # noqa: N802 (http.server API)
-        length = int(self.headers.get("Content-Length", 0))
-        type(self).requests.append(self.rfile.read(length).decode())
-        self.send_response(200)
-        self.send_header("Content-Type", "application/json")
-        self.end_headers()
-        self.wfile.write(self.body)
-
-    do_GET = do_POST
-
-    def log_message(self, *args):
-        pass
-
-
-@pytest.fixture()
-def overpass():
-    import osmnx
-
-    server = HTTPServer(("127.0.0.1", 0), _Overpass)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    saved = (osmnx.settings.overpass_url, osmnx.settings.use_cache, osmnx.settings.overpass_rate_limit)
-    osmnx.settings.overpass_url = f"http://127.0.0.1:{server.server_port}/api"
-    osmnx.settings.use_cache, osmnx.settings.overpass_rate_limit = False, False
-    yield server
-    osmnx.settings.overpass_url, osmnx.settings.use_cache, osmnx.settings.overpass_rate_limit = saved
-    server.shutdown()
-
-
 def test_bbox_without_file_queries_overpass_via_osmnx(overpass):
     streets = read_streets(bbox=(24.93, 60.16, 24.97, 60.19), highway_types=PAPER_HIGHWAY_TYPES)
     assert streets["highway"].tolist() == ["residential"]
-    assert _Overpass.requests and "highway" in _Overpass.requests[-1]
+    assert overpass.RequestHandlerClass.requests and "highway" in overpass.RequestHandlerClass.requests[-1]
     np.testing.assert_allclose(streets.geometry.iloc[0].coords[0], (24.94, 60.17))
 
 
@@ -146,3 +98,41 @@ def test_unreachable_overpass_names_the_url_and_the_offline_way():
             read_streets(bbox=(24.93, 60.16, 24.97, 60.19), highway_types=PAPER_HIGHWAY_TYPES)
     finally:
         osmnx.settings.overpass_url, osmnx.settings.overpass_rate_limit, osmnx.settings.use_cache = saved
+
+
+@pytest.mark.parametrize("where", [["--bbox", "24.935,60.165,24.965,60.185"], ["--place", "Testplace"]])
+def test_design_without_a_recipe_reads_the_region_online(overpass, nominatim, tmp_path, monkeypatch, where):
+    import pandas as pd
+
+    from streetlib.cli import main
+
+    monkeypatch.delenv("STREETLIB_OFFLINE", raising=False)
+    assert main(["design", *where, "-n", "1", "--out", str(tmp_path), "--quiet"]) == 0
+    table = pd.read_csv(tmp_path / "metrics.csv", index_col="layout")
+    assert list(table.index) == ["real", "design_00"]
+    # the real streets are the stand-in's one residential way (the footway is not a street type): 1.1 km
+    assert table.at["real", "total_street_length_m"] == pytest.approx(1110, rel=0.1)
+    assert any("highway" in query for query in overpass.RequestHandlerClass.requests)
+
+
+def test_design_without_a_recipe_offline_is_one_line(monkeypatch, capsys):
+    from streetlib.cli import main
+
+    monkeypatch.setenv("STREETLIB_OFFLINE", "1")
+    assert main(["design", "--place", "Kouvola, Finland", "--out", "unused"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert "\n" not in error and "offline" in error and "--recipe" in error
+
+
+def test_an_unknown_place_is_one_line(monkeypatch):
+    import osmnx
+
+    from streetlib.sources.osm import geocode_bbox
+
+    saved = osmnx.settings.nominatim_url
+    osmnx.settings.nominatim_url = "http://127.0.0.1:9/"  # nothing listens
+    try:
+        with pytest.raises(StreetlibError, match=r"cannot geocode 'Nowhere'.*--bbox"):
+            geocode_bbox("Nowhere")
+    finally:
+        osmnx.settings.nominatim_url = saved

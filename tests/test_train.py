@@ -452,6 +452,49 @@ def test_feature_matching_and_diversity_by_hand():
     assert diversity_ratio(a, a, z1, z2).item() == 0.0  # a G that ignores z
 
 
+def test_density_term_counts_street_per_cell_not_where_it_lies():
+    from streetlib.train.losses import density_loss
+
+    real = -torch.ones(1, 1, 32, 32)
+    real[..., 3, :16] = 1.0  # one street row in the left cells
+    moved = -torch.ones(1, 1, 32, 32)
+    moved[..., 9, :16] = 1.0  # the same street 6 px away, inside the same 16 px cells
+    assert density_loss(moved, real, 16).item() == 0.0  # where it lies in a cell does not count
+    assert density_loss(moved, real, 4).item() > 0  # it does with finer cells
+    empty = -torch.ones(1, 1, 32, 32)
+    # the top-left cell holds 16 of its 256 px of street, the other three none: (1/16) / 4
+    assert density_loss(empty, real, 16).item() == pytest.approx(1 / 64)
+    fake = empty.clone().requires_grad_()
+    density_loss(fake, real, 16).backward()
+    assert (fake.grad[..., :16, :16] < 0).all()  # more street anywhere in that cell lowers the loss
+    assert (fake.grad[..., 16:, :] == 0).all() and (fake.grad[..., :16, 16:] == 0).all()
+
+
+def test_density_term_is_logged_and_checked(trained, tmp_path):
+    profile, ae, _ = trained
+    with pytest.raises(StreetlibError, match=r"density_cell_px \(24\) must divide tile_size_px"):
+        profile.replace(train_cgan=dataclasses.replace(profile.train_cgan, density_weight=1.0, density_cell_px=24))
+    dense = profile.replace(run=str(tmp_path / "dense"),
+                            train_cgan=dataclasses.replace(profile.train_cgan, steps=2, density_weight=5.0, density_cell_px=8),
+                            discriminator=dataclasses.replace(profile.discriminator, input_blur_px=1.0))
+    losses = read_losses(train_cgan(dense, autoencoder=ae.best, progress=False).losses)
+    assert (losses["density"] > 0).all() and (losses["density"] <= 1).all()
+    with pytest.raises(StreetlibError, match="input_noise and input_blur_px must be >= 0"):
+        profile.replace(discriminator=dataclasses.replace(profile.discriminator, input_blur_px=-1.0))
+
+
+def test_blurred_strokes_keep_their_mass_and_lose_their_exact_values():
+    from streetlib.train.losses import gaussian_blur
+
+    stroke = -torch.ones(1, 1, 16, 16)
+    stroke[..., 7:10, :] = 1.0  # a 3 px street
+    blurred = gaussian_blur(stroke, 1.0)
+    assert torch.equal(gaussian_blur(stroke, 0.0), stroke)
+    assert blurred.sum().item() == pytest.approx(stroke.sum().item(), abs=1e-3)  # what the street weighs stays
+    values = blurred[0, 0, :, 0]
+    assert ((values > -0.99) & (values < 0.99)).sum() >= 4  # its edges are soft, like G's
+
+
 def test_widened_inputs_start_as_the_network_they_extend(trained):
     from streetlib.nn import define_generator
     from streetlib.train.checkpoint import load_matching

@@ -16,10 +16,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     model = parser.add_mutually_exclusive_group()
     model.add_argument("--checkpoint", help="cGAN checkpoint (runs/NAME/cgan/last.pt; default: the shipped model)")
     model.add_argument("--model", help="a shipped model by name (default: world)")
-    source = parser.add_mutually_exclusive_group(required=True)
+    source = parser.add_mutually_exclusive_group()
     source.add_argument("--recipe", help="recipe YAML giving the sources (with --bbox)")
     source.add_argument("--conditions", help="directory with landuse.tif, population.tif, elevation.tif")
-    parser.add_argument("--bbox", help="west,south,east,north in degrees (with --recipe)")
+    source.add_argument("--place", help="a place name (geocoded by Nominatim); its conditions come from Overpass, online")
+    parser.add_argument("--bbox", help="west,south,east,north in degrees (with --recipe; alone: from Overpass, online)")
     parser.add_argument("--area", help="which recipe area's sources to use (default: the first)")
     parser.add_argument("-n", type=int, default=4, help="number of layouts (default 4)")
     parser.add_argument("--out", required=True, help="output directory")
@@ -36,28 +37,30 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _bbox(text: str | None) -> tuple[float, float, float, float]:
+    from streetlib.design import parse_bbox
     from streetlib.errors import StreetlibError
 
     if text is None:
         raise StreetlibError("--recipe needs --bbox west,south,east,north (degrees)")
-    try:
-        values = tuple(float(v) for v in text.split(","))
-    except ValueError:
-        values = ()
-    if len(values) != 4:
-        raise StreetlibError(f"--bbox must be four numbers west,south,east,north, got {text!r}")
-    return values
+    return parse_bbox(text)
 
 
 def run(args: argparse.Namespace) -> int:
-    from streetlib.design import design_region, load_conditions, region_conditions
+    from streetlib.design import design_region, load_conditions, online_region, region_conditions
+    from streetlib.errors import StreetlibError
     from streetlib.recipe import load_recipe
     from streetlib.synthesize import load_synthesizer
 
     if args.recipe:
         conditions = region_conditions(load_recipe(args.recipe), _bbox(args.bbox), area=args.area)
-    else:
+    elif args.conditions:
         conditions = load_conditions(args.conditions)
+    elif args.place or args.bbox:
+        recipe, bbox = online_region(bbox=_bbox(args.bbox) if args.bbox else None, place=args.place)
+        conditions = region_conditions(recipe, bbox)
+    else:
+        raise StreetlibError("give the region: --recipe R --bbox W,S,E,N (local files), --conditions DIR, "
+                             "or --bbox W,S,E,N or --place NAME alone (OpenStreetMap online)")
     synth = load_synthesizer(args.checkpoint or args.model, device=args.device)
     where = args.where if args.where in ("all", "structure", "texture") else args.where.split(",")
     rows, cols = conditions.shape

@@ -2,7 +2,9 @@
 
 IMAGE is a PNG (or any image OpenCV reads; grey levels, 5 m per pixel unless
 ``--resolution``, no CRS) or a GeoTIFF, which brings its own transform and
-CRS (it must be projected, in metres). FILE's extension picks the format
+CRS (it must be projected, in metres). Streets are light on dark; a drawing with dark
+streets on a light background needs ``--invert``, and an image more than half "street"
+is refused with a line that says so (it would give the background's graph). FILE's extension picks the format
 (:mod:`streetlib.graph`: .gpkg, .shp, .geojson, .graphml). Prints the node,
 intersection and dead-end counts and the total street length.
 """
@@ -18,6 +20,8 @@ import numpy as np
 from streetlib.errors import StreetlibError
 
 GEOTIFF_SUFFIXES = (".tif", ".tiff")
+#: an image with more street pixels than this is taken for dark streets drawn on a light background
+MOSTLY_STREET_SHARE = 0.5
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -33,6 +37,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--method", choices=("streetlib", "paper"), default="streetlib",
                         help="streetlib (default, with repairs) or paper (the paper's steps exactly)")
     parser.add_argument("--threshold", type=float, default=127, help="street where the value is above this (default 127)")
+    parser.add_argument("--invert", action="store_true",
+                        help="the streets are dark on a light background (a drawing): invert the image first")
     parser.set_defaults(func=run)
 
 
@@ -73,6 +79,13 @@ def run(args: argparse.Namespace) -> int:
     from streetlib.graph import save_graph
 
     image, transform, crs = read_street_raster(args.image)
+    if args.invert:
+        image = image.max() - image + image.min()
+    share = float(np.mean(image > args.threshold))
+    if share > MOSTLY_STREET_SHARE:
+        hint = ("--invert made the background street: drop it" if args.invert else
+                "streets must be light on a dark background; for dark streets on a light one add --invert")
+        raise StreetlibError(f"{args.image}: {share:.0%} of the pixels are street (above {args.threshold:g}); {hint}")
     params = {"threshold": args.threshold}
     if transform is None:
         params["resolution_m"] = 5.0 if args.resolution is None else args.resolution

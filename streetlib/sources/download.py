@@ -21,19 +21,18 @@ can be put. A checksum mismatch is an error naming the file.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import hashlib
 import os
 import re
 import time
 import urllib.parse
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from tqdm.auto import tqdm
 
+from streetlib.atomic import locked
 from streetlib.errors import StreetlibError
 from streetlib.recipe import Area, ElevationSource, Recipe, RemoteFile
 
@@ -213,7 +212,7 @@ def download(
     dest.parent.mkdir(parents=True, exist_ok=True)
     part = dest.with_name(dest.name + ".part")
     hint = hint or f"put it at {dest}"
-    with _locked(dest.parent):
+    with locked(dest.parent, what="download", wait=True):
         if dest.is_file():  # another process finished it while we waited for the lock
             _check(dest, sha256, f"downloaded from {url}")
             return dest
@@ -340,22 +339,6 @@ def _reason(error: Exception) -> str:
     # urllib3 nests the useful part ("Connection refused", "Name or service not known") deep inside
     match = re.search(r"\[Errno -?\d+\] ([^')\]]+)", text)
     return (match[1] if match else f"{type(error).__name__}: {text}")[:200]
-
-
-@contextlib.contextmanager
-def _locked(folder: Path) -> Iterator[None]:
-    """An exclusive lock on a cache folder, so two builds never append to the same ``.part``."""
-    try:
-        import fcntl
-    except ImportError:  # not POSIX: no lock, still atomic
-        yield
-        return
-    fd = os.open(folder, os.O_RDONLY)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
-    finally:
-        os.close(fd)  # releases the lock
 
 
 # --------------------------------------------------------------------------- recipes

@@ -96,6 +96,38 @@ def read_streets(
     return frame[frame.geom_type == "LineString"].reset_index(drop=True)
 
 
+def extract_bounds(path: str | Path) -> BBox | None:
+    """(west, south, east, north) in degrees that a local OSM file covers: the bbox in its header
+    (what osmium and Geofabrik write), else the extent of its nodes, as GDAL's OSM driver reports
+    it without reading the file; ``None`` when GDAL cannot tell."""
+    import pyogrio
+
+    try:
+        bounds = pyogrio.read_info(str(path), layer="points").get("total_bounds")
+    except Exception:  # noqa: BLE001 - any GDAL failure means "unknown", never an error of its own
+        return None
+    if bounds is None:
+        return None
+    west, south, east, north = (float(v) for v in bounds)
+    return (west, south, east, north) if -180 <= west < east <= 180 and -90 <= south < north <= 90 else None
+
+
+def geocode_bbox(place: str) -> BBox:
+    """(west, south, east, north) in degrees of a place name, from Nominatim via ``osmnx.geocode_to_gdf``
+    (``osmnx.settings.nominatim_url`` selects the server); a one-line :class:`StreetlibError` when it fails."""
+    import osmnx
+    import requests
+
+    try:
+        frame = osmnx.geocode_to_gdf(place)
+    except (requests.RequestException, OSError, ValueError, TypeError, osmnx._errors.InsufficientResponseError) as error:
+        raise StreetlibError(
+            f"cannot geocode {place!r} at {osmnx.settings.nominatim_url} ({type(error).__name__}: {error}); "
+            "give --bbox west,south,east,north instead"
+        ) from None
+    return tuple(float(v) for v in frame.total_bounds)
+
+
 def _as_pyrosm_filter(tags: Tags) -> dict[str, bool | list[str]]:
     return {key: (True if value is True else list(value)) for key, value in tags.items()}
 

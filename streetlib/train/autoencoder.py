@@ -37,7 +37,7 @@ from streetlib.train.checkpoint import (
     set_rng_state,
 )
 from streetlib.train.data import heldout_batch, make_loader
-from streetlib.train.distributed import cpu_threads, process_group, sync_report, wrap
+from streetlib.train.distributed import cpu_threads, process_group, run_lock, sync_report, wrap
 from streetlib.train.loop import (
     LoopState,
     LossLog,
@@ -80,8 +80,9 @@ def train_autoencoder(
     """
     profile, data_dir, run_dir = resolve_run(as_profile(config), data, run, device, steps, AUTOENCODER)
     phase = profile.train_autoencoder
-    with process_group(profile.device) as process, cpu_threads(profile, process):
-        return _train_autoencoder(profile, phase, data_dir, run_dir / AUTOENCODER, process, resume, progress)
+    out = run_dir / AUTOENCODER
+    with process_group(profile.device) as process, cpu_threads(profile, process), run_lock(out, process):
+        return _train_autoencoder(profile, phase, data_dir, out, process, resume, progress)
 
 
 def _train_autoencoder(profile, phase, data_dir, out, process, resume, progress) -> TrainResult:

@@ -51,7 +51,7 @@ from streetlib.train.checkpoint import (
     set_rng_state,
 )
 from streetlib.train.data import heldout_batch, make_loader
-from streetlib.train.distributed import cpu_threads, process_group, sync_report, unwrap, wrap
+from streetlib.train.distributed import cpu_threads, process_group, run_lock, sync_report, unwrap, wrap
 from streetlib.train.loop import (
     LoopState,
     LossLog,
@@ -68,8 +68,10 @@ from streetlib.train.loop import (
 )
 from streetlib.train.losses import (
     cldice_loss,
+    density_loss,
     diversity_ratio,
     feature_matching_loss,
+    gaussian_blur,
     lsgan_discriminator_loss,
     lsgan_generator_loss,
 )
@@ -116,7 +118,7 @@ def train_cgan(
     TrainResult; ``last`` is the self-contained checkpoint :func:`streetlib.synthesize.synthesize` reads.
     """
     profile, data_dir, run_dir = resolve_run(as_profile(config), data, run, device, steps, CGAN)
-    with process_group(profile.device) as process, cpu_threads(profile, process):
+    with process_group(profile.device) as process, cpu_threads(profile, process), run_lock(run_dir / CGAN, process):
         return _train_cgan(profile, profile.train_cgan, data_dir, run_dir, process, resume, progress, autoencoder,
                            init_from, discriminator, generator_loss)
 
@@ -210,7 +212,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         write_config(out, profile)
         columns = ["step", "seconds", "lr", "loss_d", "loss_g", "d_real", "d_fake", "l1"]
         columns += [name for name, weight in (("cldice", phase.cldice_weight), ("feature_matching",
-                    phase.feature_matching_weight), ("diversity", phase.diversity_weight)) if weight > 0]
+                    phase.feature_matching_weight), ("diversity", phase.diversity_weight), ("density", phase.density_weight))
+                    if weight > 0]
         log = LossLog(out / "losses.csv", columns, resume_step=state.step if resume else None)
     validation = Validation(profile, data_dir, out, resume_step=state.step if resume else None) \
         if process.main and phase.validate_every else None
@@ -235,8 +238,10 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         real = batch["target"].to(device, non_blocking=True).contiguous(memory_format=fmt)
         result = cgan_step(encoder, g, d, opt_g, opt_d, cond, real, autocast=autocast, l1_weight=phase.l1_weight,
                            cldice_weight=phase.cldice_weight, input_noise=profile.discriminator.input_noise,
+                           input_blur_px=profile.discriminator.input_blur_px,
                            feature_matching_weight=phase.feature_matching_weight,
                            diversity_weight=phase.diversity_weight, diversity_cap=phase.diversity_cap,
+                           density_weight=phase.density_weight, density_cell_px=phase.density_cell_px,
                            generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
         sched_g.step()
@@ -357,9 +362,12 @@ def cgan_step(
     l1_weight: float = 0.0,
     cldice_weight: float = 0.0,
     input_noise: float = 0.0,
+    input_blur_px: float = 0.0,
     feature_matching_weight: float = 0.0,
     diversity_weight: float = 0.0,
     diversity_cap: float = 0.5,
+    density_weight: float = 0.0,
+    density_cell_px: int = 16,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
 ) -> dict[str, torch.Tensor]:
     """One training step of the cGAN: one D step, then one G step (the paper's alternation).
@@ -377,12 +385,16 @@ def cgan_step(
         (instance noise; 0 = the paper). Real streets are exactly -1/+1, which tanh only
         reaches in saturation: without noise D can tell fakes by their exactness and push
         G into saturated tanh units whose gradients vanish.
+    input_blur_px : std (px) of a Gaussian blur of every image D sees, before the noise (0 = the paper):
+        blurred, a real stroke and G's have the same soft profile, so D must judge the layout
     feature_matching_weight : weight of L1 between D's activations on the real tile and on G's
         (:func:`streetlib.train.losses.feature_matching_loss`; 0 = the paper)
     diversity_weight, diversity_cap : the diversity-sensitive term: L_G -= weight *
         min(mean |G(F, z1) - G(F, z2)| / mean |z1 - z2|, cap), on the first half of the batch with
         a second latent code (G needs one; 0 = off). Without it a conditional G learns to ignore z
         (pix2pix's finding).
+    density_weight, density_cell_px : weight of the street-share term
+        (:func:`streetlib.train.losses.density_loss` over cells of ``density_cell_px``; 0 = the paper)
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
         scales, the mean over scales
 
@@ -390,7 +402,7 @@ def cgan_step(
     -------
     detached scalar tensors ``loss_d``, ``loss_g``, ``d_real``, ``d_fake`` (mean patch
     scores of the finest scale in the D step), ``l1`` (mean |G(F) - y|, logged even when not
-    trained on), and ``cldice``, ``feature_matching``, ``diversity`` where those terms are on.
+    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density`` where those terms are on.
     """
     generator = unwrap(g)
     rich = feature_matching_weight > 0 or getattr(unwrap(d), "coarse", None) is not None
@@ -405,6 +417,7 @@ def cgan_step(
     pair = torch.cat([features, features])
 
     def noisy(y: torch.Tensor) -> torch.Tensor:
+        y = gaussian_blur(y, input_blur_px)
         return y + input_noise * torch.randn_like(y) if input_noise > 0 else y
 
     def judged(net: nn.Module, y: torch.Tensor) -> list[tuple[torch.Tensor, list[torch.Tensor]]]:
@@ -432,6 +445,10 @@ def cgan_step(
         matching = feature_matching_loss([kept for _, kept in scales])
         loss_g = loss_g + feature_matching_weight * matching
         out["feature_matching"] = matching.detach()
+    if density_weight > 0:
+        shortfall = density_loss(fake, real, density_cell_px)
+        loss_g = loss_g + density_weight * shortfall
+        out["density"] = shortfall.detach()
     if diversity_weight > 0:
         half = max(1, len(fake) // 2)
         with torch.no_grad():

@@ -23,6 +23,7 @@ only the encoder and G, in fp16.
 
 from __future__ import annotations
 
+import io
 import pickle
 import random
 import zipfile
@@ -35,7 +36,7 @@ import torch
 import yaml
 from torch import nn
 
-from streetlib.atomic import atomic_path
+from streetlib.atomic import write_bytes_atomic
 from streetlib.errors import StreetlibError
 from streetlib.nn import define_autoencoder
 from streetlib.nn.autoencoder import Encoder
@@ -46,9 +47,15 @@ AUTOENCODER, CGAN = "autoencoder", "cgan"
 
 
 def save_checkpoint(path: Path, payload: dict[str, Any]) -> None:
-    """``torch.save`` to a temporary name, then rename: a crash never leaves half a checkpoint."""
-    with atomic_path(path) as tmp:
-        torch.save(payload, tmp)
+    """``torch.save`` to a temporary name, then rename: a crash never leaves half a checkpoint.
+
+    Serialised in memory first (checkpoints are megabytes): torch's file writer reports a full
+    disk as "iostream error", Python's as ENOSPC, which :func:`streetlib.atomic.atomic_path`
+    turns into one line naming the file.
+    """
+    buffer = io.BytesIO()
+    torch.save(payload, buffer)
+    write_bytes_atomic(path, buffer.getvalue())
 
 
 def load_checkpoint(path: str | Path, *, kind: str | None = None, map_location: Any = "cpu") -> dict[str, Any]:

@@ -21,6 +21,7 @@ import torch
 import torch.distributed as dist
 from torch import nn
 
+from streetlib.atomic import locked
 from streetlib.profile import Profile
 
 
@@ -83,6 +84,18 @@ def cpu_threads(profile: Profile, process: Process) -> Iterator[None]:
         yield
     finally:
         torch.set_num_threads(previous)
+
+
+@contextmanager
+def run_lock(out: Path, process: Process) -> Iterator[None]:
+    """The main process holds the lock of a phase's run directory (:func:`streetlib.atomic.locked`) for one
+    training call: a second training into it fails at once with a line instead of interleaving checkpoints.
+    The other ranks write nothing there."""
+    if not process.main:
+        yield
+        return
+    with locked(out, what="training"):
+        yield
 
 
 def any_rank(flag: bool, process: Process, device: torch.device) -> bool:

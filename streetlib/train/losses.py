@@ -45,6 +45,51 @@ def feature_matching_loss(activations: list[list[torch.Tensor]]) -> torch.Tensor
     return torch.stack(terms).mean()
 
 
+def gaussian_blur(x: torch.Tensor, sigma_px: float) -> torch.Tensor:
+    """(B, C, H, W) blurred by a Gaussian of std ``sigma_px`` (two 1-D passes, kernel radius ceil(3 sigma),
+    reflect padding); differentiable, same shape and dtype. ``sigma_px`` <= 0 returns ``x``.
+
+    >>> x = torch.zeros(1, 1, 9, 9); x[..., 4, 4] = 1.0
+    >>> y = gaussian_blur(x, 1.0)
+    >>> round(float(y.sum()), 4), float(y[..., 4, 4]) < 1.0
+    (1.0, True)
+    """
+    if sigma_px <= 0:
+        return x
+    radius = max(1, int(torch.ceil(torch.tensor(3.0 * sigma_px))))
+    taps = torch.exp(-0.5 * (torch.arange(-radius, radius + 1, dtype=torch.float32) / sigma_px) ** 2)
+    taps = (taps / taps.sum()).to(x.device, x.dtype)
+    channels = x.shape[1]
+    rows = taps.view(1, 1, -1, 1).repeat(channels, 1, 1, 1)
+    cols = taps.view(1, 1, 1, -1).repeat(channels, 1, 1, 1)
+    x = F.conv2d(F.pad(x, (0, 0, radius, radius), mode="reflect"), rows, groups=channels)
+    return F.conv2d(F.pad(x, (radius, radius, 0, 0), mode="reflect"), cols, groups=channels)
+
+
+def density_loss(fake: torch.Tensor, real: torch.Tensor, cell_px: int) -> torch.Tensor:
+    """Mean |street share of G's tile - street share of the real tile| over cells of ``cell_px`` x ``cell_px``.
+
+    Parameters
+    ----------
+    fake, real : (B, 1, S, S) layouts in [-1, 1]; S a multiple of ``cell_px``
+    cell_px : side of a cell in pixels (16 px is 80 m at the paper's 5 m/px)
+
+    Returns
+    -------
+    scalar float tensor in [0, 1]; no gradient reaches ``real``. Unlike a per-pixel L1 it does not say
+    where a street goes inside a cell, only how much street the cell holds: the adversarial loss
+    keeps the shapes, this term keeps G from drawing a few long curves where the real tile is dense.
+
+    Examples
+    --------
+    >>> full, empty = torch.ones(1, 1, 32, 32), -torch.ones(1, 1, 32, 32)
+    >>> float(density_loss(full, empty, 16)), float(density_loss(full, full, 16))
+    (1.0, 0.0)
+    """
+    share = lambda y: F.avg_pool2d((y.float() + 1) / 2, cell_px)  # noqa: E731
+    return torch.mean(torch.abs(share(fake) - share(real.detach())))
+
+
 def diversity_ratio(first: torch.Tensor, second: torch.Tensor, z_first: torch.Tensor, z_second: torch.Tensor) -> torch.Tensor:
     """mean |G(F, z1) - G(F, z2)| / mean |z1 - z2| (Yang et al. 2019, Mao et al. 2019): how far G's output
     moves per unit of latent change. Layouts in [-1, 1], codes of any shape; scalar float tensor, >= 0."""
