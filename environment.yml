@@ -41,6 +41,7 @@ dependencies:
       - ruff==0.17.7
       - sknw==0.15
       - playwright==1.66.0
+      - hypothesis==6.177.0
       - dask==2026.11.0
       - distributed==2026.11.0
       - -e .

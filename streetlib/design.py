@@ -117,11 +117,12 @@ def region_conditions(recipe, bbox: Sequence[float], *, area: str | None = None)
         raise StreetlibError(f"recipe has no area {area!r}; areas: {', '.join(choices)}")
     source = choices[area] if area else recipe.areas[0]
     res = recipe.resolution_m
-    # the grid's size before any source is read: a region too small is refused at once
+    # the grid's size before any source is read: a region too small or too large is refused at once
     minx, miny, maxx, maxy = project_bounds((west, south, east, north), local_crs((west, south, east, north), recipe.crs))
     rows, cols = int((maxy - miny) // res), int((maxx - minx) // res)
     if min(rows, cols) < 8:
         raise StreetlibError(f"bbox {tuple(bbox)} is only {cols} x {rows} px at {res} m; give a larger region")
+    check_region_size(rows, cols, res)
     coverage = _coverage_of(source, (west, south, east, north))
     context = read_area(recipe, dataclasses.replace(source, bbox=(west, south, east, north)))
     if coverage is not None:
@@ -176,6 +177,33 @@ def online_region(*, bbox: Sequence[float] | None = None, place: str | None = No
     return recipe, bbox
 
 
+#: memory a region needs while it is designed, per pixel: conditions, the encoded bands, G's region-sized
+#: low-resolution maps, the raster and its extraction (840 MB measured for 1996 x 1986 px, benchmarks/RESULTS.md
+#: "Designing a region", rounded up)
+DESIGN_BYTES_PER_PX = 256
+
+
+def available_memory_bytes() -> int | None:
+    """Memory this machine has free now (Linux ``MemAvailable``), or ``None`` where it cannot tell."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError):
+        pass
+    return None
+
+
+def check_region_size(rows: int, cols: int, resolution_m: float) -> None:
+    """Refuse, before any work, a region that would not fit in the free memory, with the size it would need."""
+    need, free = rows * cols * DESIGN_BYTES_PER_PX, available_memory_bytes()
+    if free is not None and need > free:
+        raise StreetlibError(
+            f"a region of {cols} x {rows} px ({cols * resolution_m / 1000:.1f} x {rows * resolution_m / 1000:.1f} km) "
+            f"needs about {need / 2**30:.1f} GiB to design and {free / 2**30:.1f} GiB is free; design it in smaller "
+            "bboxes, or on a machine with more memory")
+
+
 def _coverage_of(area, bbox: tuple[float, float, float, float]) -> tuple[float, float, float, float] | None:
     """The part of the world a region's local OSM extract covers; refuses a bbox outside it, warns of one
     that reaches beyond it (the land there is marked "other", which the model reads as unknown)."""
@@ -226,15 +254,34 @@ def load_conditions(directory: str | Path) -> RegionConditions:
             if band == "streets":
                 continue
             raise StreetlibError(f"conditions directory {directory} has no {band}.tif (needs {', '.join(CONDITION_BANDS)}.tif)")
-        with rasterio.open(path) as src:
-            if src.crs is None:
-                raise StreetlibError(f"{path} has no CRS; conditions must be georeferenced in a metric CRS")
-            this = (src.transform, src.crs.to_string(), src.shape)
-            if grid is not None and this != grid:
-                raise StreetlibError(f"{path} is not on the same grid as {directory / 'landuse.tif'}")
-            grid = this
-            bands[band] = src.read(1)
+        try:
+            with rasterio.open(path) as src:
+                if src.crs is None:
+                    raise StreetlibError(f"{path} has no CRS; conditions must be georeferenced in a metric CRS")
+                if not src.crs.is_projected:
+                    raise StreetlibError(f"{path} is in a geographic CRS ({src.crs.to_string()}); conditions need metres: "
+                                         "reproject them first (e.g. gdalwarp -t_srs EPSG:326xx)")
+                this = (src.transform, src.crs.to_string(), src.shape)
+                if grid is not None and this != grid:
+                    raise StreetlibError(f"{path} is not on the same grid as {directory / 'landuse.tif'}")
+                grid = this
+                bands[band] = src.read(1)
+        except rasterio.errors.RasterioIOError as error:
+            raise StreetlibError(f"cannot read {path}: {error}") from None
+        if band in ("population", "elevation") and not np.isfinite(bands[band]).all():
+            bad = int((~np.isfinite(bands[band])).sum())
+            raise StreetlibError(f"{path}: {bad} pixels are NaN or infinite (nodata?); fill them before designing "
+                                 f"({'0 persons/km²' if band == 'population' else 'with nearby heights'})")
+    if (bands["population"] < 0).any():
+        raise StreetlibError(f"{directory / 'population.tif'}: negative persons/km²; population density must be >= 0")
+    from streetlib.legend import LAND_USE
+
+    unknown = sorted(set(np.unique(bands["landuse"]).tolist()) - set(LAND_USE))
+    if unknown:
+        raise StreetlibError(f"{directory / 'landuse.tif'}: codes {unknown[:5]} are not land-use codes of streetlib.legend "
+                             f"({', '.join(f'{c} {n}' for c, n in LAND_USE.items())})")
     transform, crs, _ = grid
+    check_region_size(*grid[2], abs(transform.a))
     return RegionConditions(
         landuse=bands["landuse"].astype(np.uint8), population=bands["population"].astype(np.float32),
         elevation=bands["elevation"].astype(np.float32), transform=transform, crs=crs, streets=bands.get("streets"),

@@ -362,7 +362,8 @@ def read_yaml(path: str | Path, *, what: str = "config") -> Any:
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         at = f" (line {mark.line + 1})" if mark else ""
-        raise StreetlibError(f"{what} {path}: not valid YAML{at}: {getattr(error, 'problem', error)}") from None
+        problem = " ".join(str(getattr(error, "problem", None) or error).split())  # PyYAML's own text spans lines
+        raise StreetlibError(f"{what} {path}: not valid YAML{at}: {problem}") from None
 
 
 def from_dict(cls: type[T], data: Any, *, where: str, key: str = "") -> T:

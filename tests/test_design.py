@@ -255,3 +255,52 @@ def test_a_bbox_beyond_its_extract_says_so_and_the_land_outside_is_not_sea(helsi
     assert np.mean(conditions.landuse == 8) < 0.2
     with pytest.raises(StreetlibError, match="lies outside the data of area helsinki.*choose a bbox inside it"):
         region_conditions(recipe, (25.10, 60.30, 25.12, 60.31), area="helsinki")
+
+
+@pytest.mark.parametrize("fault, message", [
+    ("nan", r"population.tif: 3 pixels are NaN or infinite \(nodata\?\); fill them"),
+    ("inf", r"elevation.tif: 1 pixels are NaN or infinite"),
+    ("negative", r"negative persons/km²"),
+    ("code", r"codes \[42\] are not land-use codes"),
+    ("lonlat", r"geographic CRS \(EPSG:4326\).*reproject"),
+])
+def test_bad_condition_rasters_are_one_line(tmp_path, real_region, fault, message):
+    from rasterio.transform import from_origin
+
+    region = real_region
+    if fault == "nan":
+        population = region.population.copy()
+        population[:3, 0] = np.nan
+        region = dataclasses.replace(region, population=population)
+    elif fault == "inf":
+        elevation = region.elevation.copy()
+        elevation[5, 5] = np.inf
+        region = dataclasses.replace(region, elevation=elevation)
+    elif fault == "negative":
+        region = dataclasses.replace(region, population=region.population - 1e6)
+    elif fault == "code":
+        landuse = region.landuse.copy()
+        landuse[0, 0] = 42
+        region = dataclasses.replace(region, landuse=landuse)
+    else:
+        region = dataclasses.replace(region, crs="EPSG:4326", transform=from_origin(24.9, 60.2, 1e-4, 1e-4))
+    save_conditions(tmp_path / "cond", region)
+    with pytest.raises(StreetlibError, match=message) as caught:
+        load_conditions(tmp_path / "cond")
+    assert "\n" not in str(caught.value)
+
+
+def test_a_region_too_large_for_memory_is_refused_up_front_with_what_it_needs(monkeypatch, tmp_path, real_region):
+    import streetlib.design as design
+    from streetlib.recipe import load_recipe
+
+    monkeypatch.setattr(design, "available_memory_bytes", lambda: 2**30)  # 1 GiB free
+    recipe = load_recipe(Path(__file__).resolve().parents[1] / "data_recipes" / "sample.yaml")
+    # 0.4 x 0.2 degrees at 60 N: about 22 x 22 km, 4,400 x 4,450 px, some 5 GiB
+    with pytest.raises(StreetlibError, match=r"a region of \d+ x \d+ px \(2\d\.\d x 2\d\.\d km\) needs about [4-6]\.\d GiB "
+                                             r"to design and 1\.0 GiB is free"):
+        region_conditions(recipe, (26.7, 60.4, 27.1, 60.6), area="kouvola")
+    save_conditions(tmp_path / "cond", real_region)
+    monkeypatch.setattr(design, "available_memory_bytes", lambda: 1000)
+    with pytest.raises(StreetlibError, match=r"a region of 128 x 128 px .* needs about 0\.0 GiB"):
+        load_conditions(tmp_path / "cond")
