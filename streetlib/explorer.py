@@ -20,6 +20,7 @@ recipe's metric CRS.
 from __future__ import annotations
 
 import io
+import math
 import os
 import threading
 import warnings
@@ -159,14 +160,20 @@ def layout_map(conditions, layouts: Sequence = (), *, bbox: Sequence[float] | No
     """
     import ipyleaflet
 
-    bbox = tuple(bbox) if bbox is not None else region_bbox(conditions)
-    m = ipyleaflet.Map(center=((bbox[1] + bbox[3]) / 2, (bbox[0] + bbox[2]) / 2), zoom=_zoom_for(bbox), layers=(),
-                       scroll_wheel_zoom=True, attribution_control=False)
+    m = _blank_map(tuple(bbox) if bbox is not None else region_bbox(conditions))
     for layer in [_land_use_layer(conditions), *_real_street_layers(conditions),
                   *(_layout_layer(x, LAYOUT_COLOURS[k % len(LAYOUT_COLOURS)]) for k, x in enumerate(layouts))]:
         m.add(layer)
     m.add(ipyleaflet.LayersControl(position="topright"))
     return m
+
+
+def _blank_map(bbox: Sequence[float], **options):
+    """An ipyleaflet map centred on ``bbox`` with no layer at all: no basemap, so nothing is fetched."""
+    import ipyleaflet
+
+    return ipyleaflet.Map(center=((bbox[1] + bbox[3]) / 2, (bbox[0] + bbox[2]) / 2), zoom=_zoom_for(bbox), layers=(),
+                          scroll_wheel_zoom=True, attribution_control=False, **options)
 
 
 def region_bbox(conditions) -> tuple[float, float, float, float]:
@@ -180,21 +187,23 @@ def region_bbox(conditions) -> tuple[float, float, float, float]:
 
 def area_bbox(recipe, area: str, side_m: float = DEFAULT_REGION_SIDE_M) -> tuple[float, float, float, float]:
     """The bbox the app proposes for a recipe area: the area's own bbox, else a square of
-    ``side_m`` at the middle of its OSM extract's streets, cut to the extract."""
-    from streetlib.sources.osm import read_streets
+    ``side_m`` at the middle of what its OSM extract covers, cut to the extract."""
+    from streetlib.sources.osm import extract_bounds, read_streets
 
     source = next(a for a in recipe.areas if a.name == area)
     if source.bbox is not None:
         return tuple(source.bbox)
     if not isinstance(source.osm, str):
         raise StreetlibError(f"area {area}: give a bbox (its OSM source is not a local file the app can read)")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        west, south, east, north = (float(v) for v in read_streets(path=source.osm, highway_types=recipe.highway_types)
-                                    .total_bounds)
+    bounds = extract_bounds(source.osm)  # the file's header: no need to read it
+    if bounds is None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            bounds = read_streets(path=source.osm, highway_types=recipe.highway_types).total_bounds
+    west, south, east, north = (float(v) for v in bounds)
     lon, lat = (west + east) / 2, (south + north) / 2
     half_lat = side_m / 2 / 111_320.0
-    half_lon = half_lat / max(np.cos(np.radians(lat)), 0.1)
+    half_lon = half_lat / max(math.cos(math.radians(lat)), 0.1)
     return (round(max(west, lon - half_lon), 5), round(max(south, lat - half_lat), 5),
             round(min(east, lon + half_lon), 5), round(min(north, lat + half_lat), 5))
 
@@ -283,9 +292,7 @@ class Explorer:
         self.out_dir = w.Text(value=str(out_dir), description="out dir", style=style)
         self.export_button = w.Button(description="Export", disabled=True)
 
-        self.map = ipyleaflet.Map(center=((bbox[1] + bbox[3]) / 2, (bbox[0] + bbox[2]) / 2), zoom=_zoom_for(bbox),
-                                  layers=(), scroll_wheel_zoom=True, attribution_control=False,
-                                  layout=w.Layout(height="560px", width="100%"))
+        self.map = _blank_map(bbox, layout=w.Layout(height="560px", width="100%"))
         self._region = _region_layer(bbox)
         self.map.add(self._region)
         self.draw = ipyleaflet.DrawControl(rectangle={"shapeOptions": {"color": "#000000", "weight": 1, "fillOpacity": 0}},

@@ -249,7 +249,8 @@ def save_graph(G: nx.Graph, path: str | Path) -> list[Path]:
     fmt = _format(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if fmt == "GraphML":
-        _atomic(path, lambda tmp: nx.write_graphml(_graphml_ready(G), tmp))
+        with atomic_path(path) as tmp:
+            nx.write_graphml(_graphml_ready(G), tmp)
         return [path]
     nodes, edges = to_geodataframes(G)
     nodes = _file_ready(nodes.reset_index())
@@ -258,10 +259,9 @@ def save_graph(G: nx.Graph, path: str | Path) -> list[Path]:
         # a graph without a CRS is written without one, on purpose
         warnings.filterwarnings("ignore", message="'crs' was not provided", category=UserWarning)
         if fmt == "GPKG":
-            def write(tmp: Path) -> None:
+            with atomic_path(path) as tmp:
                 edges.to_file(tmp, layer="edges", driver="GPKG", engine="pyogrio")
                 nodes.to_file(tmp, layer="nodes", driver="GPKG", engine="pyogrio", append=False)
-            _atomic(path, write)
             return [path]
         nodes_path = path.with_name(f"{path.stem}_nodes{path.suffix}")
         written = []
@@ -269,7 +269,8 @@ def save_graph(G: nx.Graph, path: str | Path) -> list[Path]:
             if fmt == "ESRI Shapefile":
                 written += _write_shapefile(frame, target)
             else:
-                _atomic(target, lambda tmp, frame=frame: frame.to_file(tmp, driver="GeoJSON", engine="pyogrio"))
+                with atomic_path(target) as tmp:  # the layer is named after the file, not its temporary name
+                    frame.to_file(tmp, driver="GeoJSON", engine="pyogrio", layer=target.stem)
                 written.append(target)
         return written
 
@@ -318,11 +319,6 @@ def _format(path: Path) -> str:
             f"unknown graph file extension {path.suffix!r} of {path}; use one of {', '.join(sorted(FORMATS))}"
         )
     return fmt
-
-
-def _atomic(target: Path, write) -> None:
-    with atomic_path(target) as tmp:
-        write(tmp)
 
 
 def _write_shapefile(frame: gpd.GeoDataFrame, target: Path) -> list[Path]:

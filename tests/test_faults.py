@@ -165,3 +165,13 @@ def test_a_second_make_reproduce_in_one_tree_ends_at_once_with_a_line(tmp_path):
     assert second.returncode != 0
     assert "another make reproduce is running in this tree" in second.stderr
     assert "papermill" not in second.stdout + second.stderr  # it started nothing
+
+
+@pytest.mark.slow
+def test_design_killed_at_random_moments_leaves_only_whole_files_and_reruns_to_the_same_result(tmp_path):
+    # the 20-kill soak of every command is benchmarks/kill_soak.py; three kills of design here
+    report = tmp_path / "soak.json"
+    subprocess.run([sys.executable, str(ROOT / "benchmarks" / "kill_soak.py"), "--kills", "3", "--command", "design",
+                    "--json", str(report)], check=True, capture_output=True, timeout=600)
+    (result,) = json.loads(report.read_text())
+    assert result["kills"] == 3 and result["failures"] == []

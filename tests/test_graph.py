@@ -184,3 +184,15 @@ def test_an_empty_layout_saves_and_loads_as_an_empty_graph(tmp_path, suffix):
     save_graph(G, tmp_path / f"empty{suffix}")
     loaded = load_graph(tmp_path / f"empty{suffix}")
     assert loaded.number_of_nodes() == 0 and loaded.graph["crs"] == "EPSG:32635"
+
+
+def test_a_geojson_layer_is_named_after_its_file_not_its_temporary_name(tmp_path):
+    import json
+
+    G = nx.Graph()
+    G.add_node(0, x=0.0, y=0.0)
+    G.add_node(1, x=10.0, y=0.0)
+    G.add_edge(0, 1, length=10.0, geometry=shapely.LineString([(0, 0), (10, 0)]))
+    save_graph(G, tmp_path / "design_00.geojson")
+    assert json.loads((tmp_path / "design_00.geojson").read_text())["name"] == "design_00"
+    assert json.loads((tmp_path / "design_00_nodes.geojson").read_text())["name"] == "design_00_nodes"
