@@ -33,6 +33,7 @@ sys.path.insert(0, str(ROOT))
 #: case -> (land-use code, persons/km², slope rise/run)
 CASES = {
     "other (unmapped) land, nobody living": (0, 0.0, 0.0),
+    "other (unmapped) land, 3000 /km²": (0, 3000.0, 0.0),
     "water": (8, 0.0, 0.0),
     "parkland, nobody living": (4, 0.0, 0.0),
     "industrial": (3, 0.0, 0.0),
