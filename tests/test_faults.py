@@ -41,7 +41,8 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc to find the workers")
+@pytest.mark.skipif(not Path(f"/proc/{os.getpid()}/task/{os.getpid()}/children").is_file(),
+                    reason="needs Linux /proc/PID/task/PID/children to find the workers")
 def test_a_killed_build_takes_its_workers_with_it(tmp_path):
     build = subprocess.Popen([STREETLIB, "data", "build", SAMPLE, "--out", str(tmp_path / "d"), "--workers", "2", "--quiet"],
                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
