@@ -8,7 +8,7 @@ Reports the time of each stage (conditions, layout, scene, glb, viewer page), th
 
 Usage (a 10 x 10 km region of Las Palmas, from ../shared/data)::
 
-    .venv/bin/python benchmarks/scene_build.py --recipe benchmarks/recipes/las_palmas.yaml \\
+    STREETLIB_DATA_ROOT=../shared/data .venv/bin/python benchmarks/scene_build.py --recipe benchmarks/recipes/las_palmas.yaml \\
         --bbox=-15.50,28.04,-15.398,28.13 --out runs/scene_bench
 """
 
