@@ -42,6 +42,8 @@ from streetlib.atomic import atomic_path
 from streetlib.errors import StreetlibError
 
 CONDITION_BANDS = {"landuse": "uint8", "population": "float32", "elevation": "float32"}
+#: side of the tiles a region is computed in (px); it bounds memory and does not change the raster
+DEFAULT_CORE_PX = 512
 
 
 # --------------------------------------------------------------------------- conditions
@@ -74,15 +76,16 @@ class RegionConditions:
         return self.shape[0] * self.shape[1] * self.resolution_m**2 / 1e6
 
 
-def parse_bbox(text: str) -> tuple[float, float, float, float]:
-    """``"west,south,east,north"`` in degrees -> a tuple; a one-line :class:`StreetlibError` otherwise.
+def parse_bbox(text: str | Sequence[float]) -> tuple[float, float, float, float]:
+    """``"west,south,east,north"`` in degrees (or the four numbers) -> a tuple; a one-line
+    :class:`StreetlibError` otherwise.
 
     >>> parse_bbox("26.93, 60.52, 26.97, 60.54")
     (26.93, 60.52, 26.97, 60.54)
     """
     try:
-        values = tuple(float(v) for v in str(text).split(","))
-    except ValueError:
+        values = tuple(float(v) for v in (text.split(",") if isinstance(text, str) else text))
+    except (TypeError, ValueError):
         values = ()
     if len(values) != 4:
         raise StreetlibError(f"bbox must be four numbers west,south,east,north in degrees, got {text!r}")
@@ -109,9 +112,7 @@ def region_conditions(recipe, bbox: Sequence[float], *, area: str | None = None)
     from streetlib.dataset import rasterize_tile, read_area
     from streetlib.tiles import Tile, local_crs, project_bounds
 
-    west, south, east, north = (float(v) for v in bbox)
-    if not (-180 <= west < east <= 180 and -90 <= south < north <= 90):
-        raise StreetlibError(f"bbox must be west,south,east,north in degrees, got {tuple(bbox)}")
+    west, south, east, north = parse_bbox(bbox)
     choices = {a.name: a for a in recipe.areas}
     if area is not None and area not in choices:
         raise StreetlibError(f"recipe has no area {area!r}; areas: {', '.join(choices)}")
@@ -130,8 +131,6 @@ def region_conditions(recipe, bbox: Sequence[float], *, area: str | None = None)
         outline = shapely.segmentize(shapely.box(*coverage), 0.01)  # its edges curve in the grid's CRS
         context = dataclasses.replace(context, coverage=shapely.transform(
             outline, lambda xy: np.column_stack(to_grid.transform(xy[:, 0], xy[:, 1]))))
-    minx, miny, maxx, maxy = context.bounds
-    rows, cols = int((maxy - miny) // res), int((maxx - minx) // res)
     # a square tile covering the region, cropped back: rasterize_tile works on square tiles
     side = max(rows, cols)
     tile = Tile(id="region", area=source.name, crs=context.crs, transform=from_origin(minx, maxy, res, res),
@@ -316,7 +315,7 @@ def synthesize_region(
     dropout: float | None = None,
     where: str | Sequence[str] = "all",
     seed: int = 0,
-    core_px: int = 512,
+    core_px: int = DEFAULT_CORE_PX,
     progress: bool = True,
 ) -> np.ndarray:
     """Street rasters for a region of any size, generated tile by tile (:mod:`streetlib.regions`).
@@ -336,6 +335,15 @@ def synthesize_region(
     -------
     uint8 array (n, H, W), 0..255, > 127 street, on the conditions' grid.
     """
+    out = np.zeros((n, *conditions.shape), dtype=np.uint8)
+    for k, raster in enumerate(_region_rasters(synth, conditions, n=n, dropout=dropout, where=where, seed=seed,
+                                               core_px=core_px, progress=progress)):
+        out[k] = raster
+    return out
+
+
+def _region_rasters(synth, conditions: RegionConditions, *, n, dropout, where, seed, core_px, progress):
+    """:func:`synthesize_region`'s rasters one by one, the conditions encoded once for all of them."""
     from streetlib.nn.autoencoder import SCALE
     from streetlib.regions import generate_region
 
@@ -346,14 +354,12 @@ def synthesize_region(
         raise StreetlibError(f"core_px must be at least the model's step of {step} px, got {core_px}")
     rows, cols = conditions.shape
     encoded = encode_region(synth, conditions)
-    out = np.zeros((n, rows, cols), dtype=np.uint8)
     for k in range(n):
         raster = generate_region(
             synth.encoder, synth.generator, encoded, tile_px=synth.profile.tile_size_px, step_px=step,
             feature_scale=SCALE, rate=rate, where=where, seed=seed + k, core_px=core_px, progress=progress,
         )
-        out[k] = raster[:rows, :cols]
-    return out
+        yield raster[:rows, :cols]
 
 
 # --------------------------------------------------------------------------- graphs
@@ -469,8 +475,9 @@ def iter_layouts(
     Each is ready as soon as it is yielded, so an interactive caller can show the first while
     the next is computed; :func:`design_region` writes them all.
     """
-    for k in range(n):
-        raster = synthesize_region(synth, conditions, n=1, dropout=dropout, where=where, seed=seed + k, progress=progress)[0]
+    rasters = _region_rasters(synth, conditions, n=n, dropout=dropout, where=where, seed=seed, core_px=DEFAULT_CORE_PX,
+                              progress=progress)
+    for k, raster in enumerate(rasters):
         G, info = layout_graph(raster, conditions, repair=repair)
         yield Layout(name=f"design_{k:02d}", raster=raster, graph=G, summary={**info, **layout_summary(G, raster, conditions)},
                      conditions=conditions, seed=seed + k)

@@ -261,7 +261,7 @@ class Explorer:
         area = area or names[0]
         if bbox is None and area == ONLINE_AREA:
             raise StreetlibError("the online area needs a bbox: explore(..., area=..., bbox='west,south,east,north')")
-        bbox = parse_bbox(bbox) if isinstance(bbox, str) else tuple(bbox) if bbox is not None else area_bbox(self.recipe, area)
+        bbox = parse_bbox(bbox) if bbox is not None else area_bbox(self.recipe, area)
         models = [("world (shipped)", "world")]
         sample = _resolve(SAMPLE_CHECKPOINT)
         if sample is not None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import torch
 import torch.nn.functional as F
 
@@ -56,7 +58,7 @@ def gaussian_blur(x: torch.Tensor, sigma_px: float) -> torch.Tensor:
     """
     if sigma_px <= 0:
         return x
-    radius = max(1, int(torch.ceil(torch.tensor(3.0 * sigma_px))))
+    radius = max(1, math.ceil(3.0 * sigma_px))
     taps = torch.exp(-0.5 * (torch.arange(-radius, radius + 1, dtype=torch.float32) / sigma_px) ** 2)
     taps = (taps / taps.sum()).to(x.device, x.dtype)
     channels = x.shape[1]
@@ -86,8 +88,9 @@ def density_loss(fake: torch.Tensor, real: torch.Tensor, cell_px: int) -> torch.
     >>> float(density_loss(full, empty, 16)), float(density_loss(full, full, 16))
     (1.0, 0.0)
     """
-    share = lambda y: F.avg_pool2d((y.float() + 1) / 2, cell_px)  # noqa: E731
-    return torch.mean(torch.abs(share(fake) - share(real.detach())))
+    street = torch.cat([fake.float(), real.detach().float()])
+    shares = F.avg_pool2d((street + 1) / 2, cell_px).chunk(2)
+    return torch.mean(torch.abs(shares[0] - shares[1]))
 
 
 def diversity_ratio(first: torch.Tensor, second: torch.Tensor, z_first: torch.Tensor, z_second: torch.Tensor) -> torch.Tensor:
