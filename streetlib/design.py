@@ -90,6 +90,10 @@ def parse_bbox(text: str | Sequence[float]) -> tuple[float, float, float, float]
     if len(values) != 4:
         raise StreetlibError(f"bbox must be four numbers west,south,east,north in degrees, got {text!r}")
     west, south, east, north = values
+    if -180 <= east < 0 < west <= 180 and east + 360 - west <= 180 and -90 <= south < north <= 90:
+        # one UTM grid cannot hold both sides of the 180th meridian
+        raise StreetlibError(f"bbox {text!r} crosses the antimeridian (west {west} > east {east}); "
+                             f"design each side on its own: {west},{south},180,{north} and -180,{south},{east},{north}")
     if not (-180 <= west < east <= 180 and -90 <= south < north <= 90):
         raise StreetlibError(f"bbox must be west,south,east,north with west < east and south < north, got {text!r}")
     return values

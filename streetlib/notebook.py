@@ -232,7 +232,7 @@ def sync_pairs(directory: str | Path = "notebooks") -> list[Path]:
             if not text.endswith("\n"):
                 text += "\n"
             if not path.exists() or path.read_text() != text:
-                path.write_text(text)
+                write_text_atomic(path, text)  # a kill mid-write must not truncate someone's notebook
                 written.append(path)
     return written
 

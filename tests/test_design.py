@@ -257,6 +257,19 @@ def test_a_bbox_beyond_its_extract_says_so_and_the_land_outside_is_not_sea(helsi
         region_conditions(recipe, (25.10, 60.30, 25.12, 60.31), area="helsinki")
 
 
+@pytest.mark.parametrize("bbox, message", [
+    ("179.95,-16.80,-179.95,-16.75", r"crosses the antimeridian.*179\.95,-16\.8,180,-16\.75 and -180,-16\.8,-179\.95,-16\.75"),
+    ("26.97,60.52,26.93,60.54", r"west < east"),  # a swapped order far from 180 degrees is not a crossing
+    ("26.9,60.5,27.0", r"four numbers"),
+])
+def test_a_bbox_that_no_grid_can_hold_is_one_line_naming_what_to_do(bbox, message):
+    from streetlib.recipe import load_recipe
+
+    recipe = load_recipe(Path(__file__).resolve().parents[1] / "data_recipes" / "sample.yaml")
+    with pytest.raises(StreetlibError, match=message):
+        region_conditions(recipe, bbox)
+
+
 @pytest.mark.parametrize("fault, message", [
     ("nan", r"population.tif: 3 pixels are NaN or infinite \(nodata\?\); fill them"),
     ("inf", r"elevation.tif: 1 pixels are NaN or infinite"),

@@ -95,6 +95,35 @@ def test_two_trainings_on_one_run_directory_refuse_the_second(tmp_path):
             train_autoencoder(ROOT / "configs" / "sample.yaml", data=tmp_path / "nothing", run=run, progress=False)
 
 
+def test_two_trainings_started_together_through_the_cli_one_trains_the_other_is_one_line(tmp_path):
+    import yaml
+    from synthesis_fixtures import make_dataset, tiny_profile
+
+    from streetlib.profile import profile_to_dict
+
+    data, run = make_dataset(tmp_path / "data"), tmp_path / "run"
+    profile = tmp_path / "tiny.yaml"
+    # far more steps than the test waits for: whichever takes the folder first still holds it when the other asks
+    profile.write_text(yaml.safe_dump(profile_to_dict(tiny_profile(data, run, ae_steps=1_000_000))))
+    both = [subprocess.Popen([STREETLIB, "train", "autoencoder", "--profile", str(profile), "--quiet"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    try:
+        deadline = time.monotonic() + 240
+        while all(p.poll() is None for p in both) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        refused = [p for p in both if p.poll() is not None]
+        assert len(refused) == 1, "neither training ended: the second was not refused"
+        training = next(p for p in both if p is not refused[0])
+        assert refused[0].returncode == 2
+        line = refused[0].stderr.read().strip()
+        assert "\n" not in line and f"autoencoder is in use by another training (pid {training.pid})" in line
+        assert training.poll() is None  # the first goes on training, undisturbed
+    finally:
+        for p in both:
+            p.kill()
+            p.wait()
+
+
 @pytest.fixture()
 def small_disk(tmp_path):
     """A 3 MB tmpfs mounted for the test (needs root and mount; skipped elsewhere)."""

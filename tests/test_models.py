@@ -25,6 +25,7 @@ def test_the_default_model_ships_small_and_loads_with_weights_only():
     payload = torch.load(path, weights_only=True)
     assert payload["kind"] == "cgan" and set(payload["models"]) == {"encoder", "generator"}
     assert payload["extra"]["recipe_sha256"] and payload["extra"]["profile_sha256"]
+    assert len(payload["extra"]["exported_on"].split()) == 2  # "Linux x86_64", not a kernel string
     assert (path.parent / "MODEL_CARD.md").is_file()
 
 

@@ -2,7 +2,9 @@
 
 import dataclasses
 import hashlib
+import json
 import os
+import platform
 import signal
 import subprocess
 import sys
@@ -291,6 +293,7 @@ def test_export_keeps_what_sampling_needs_in_half_precision(trained, tmp_path, m
     assert all(v.dtype == torch.float16 for v in shipped["models"]["generator"].values() if v.is_floating_point())
     assert shipped["extra"]["recipe_sha256"] == hashlib.sha256(b"name: tiny\n").hexdigest()
     assert shipped["extra"]["source_step"] == 40 and shipped["extra"]["machine"] == "test"
+    assert platform.release() not in json.dumps(shipped["extra"])  # the exporting machine's kernel stays private
     assert out.stat().st_size < gan.last.stat().st_size / 2
     # a name in streetlib/models resolves like a path; fp16 weights draw what the fp32 ones draw
     monkeypatch.setattr(models, "MODELS_DIR", out.parent)

@@ -291,7 +291,8 @@ def export_model(
         "validation": dict(payload["extra"].get("validation", {})) or _validation_row(checkpoint, int(payload["step"])),
         "profile_sha256": hashlib.sha256(yaml.safe_dump(profile_to_dict(profile), sort_keys=True).encode()).hexdigest(),
         "torch": str(torch.__version__),
-        "exported_on": platform.platform(),
+        # the system and architecture (float results differ between them), not the machine's kernel string
+        "exported_on": f"{platform.system()} {platform.machine()}",
         **dict(notes or {}),
     }
     if recipe is not None:

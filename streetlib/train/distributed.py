@@ -10,7 +10,6 @@ function here is a no-op.
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -21,7 +20,7 @@ import torch
 import torch.distributed as dist
 from torch import nn
 
-from streetlib.atomic import locked
+from streetlib.atomic import locked, write_json_atomic
 from streetlib.profile import Profile
 
 
@@ -141,6 +140,4 @@ def sync_report(modules: Mapping[str, nn.Module], process: Process, directory: P
     dist.all_gather_object(gathered, mine)
     if process.main:
         in_sync = all(g == gathered[0] for g in gathered)
-        (directory / "ddp_sync.json").write_text(
-            json.dumps({"world_size": process.world, "in_sync": in_sync, "ranks": gathered}) + "\n"
-        )
+        write_json_atomic(directory / "ddp_sync.json", {"world_size": process.world, "in_sync": in_sync, "ranks": gathered})
