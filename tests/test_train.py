@@ -133,6 +133,17 @@ def _with_average(profile, decay):
     return profile.replace(train_cgan=dataclasses.replace(profile.train_cgan, ema_decay=decay))
 
 
+def test_resume_before_the_first_checkpoint_starts_the_run_from_step_0(data, tmp_path):
+    # a run killed before it wrote last.pt: the same command with --resume finishes it
+    resumed, straight = (tiny_profile(data, tmp_path / name, ae_steps=4, cgan_steps=3) for name in ("resumed", "straight"))
+    for profile in (resumed, straight):
+        train_autoencoder(profile, progress=False)
+    with pytest.warns(UserWarning, match=r"cgan/last\.pt does not exist yet .*starting from step 0"):
+        train_cgan(resumed, resume=True, progress=False)
+    train_cgan(straight, progress=False)
+    _assert_same(_states(tmp_path / "resumed" / "cgan" / "last.pt"), _states(tmp_path / "straight" / "cgan" / "last.pt"))
+
+
 def test_resume_is_exact(data, tmp_path):
     # with the moving average of G on, so that it must resume exactly too
     straight = _with_average(tiny_profile(data, tmp_path / "straight", ae_steps=20, cgan_steps=10), 0.8)

@@ -16,7 +16,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--data", help="dataset directory (default: the profile's 'data')")
     parser.add_argument("--run", help="run directory (default: the profile's 'run', else runs/<name>)")
     parser.add_argument("--device", choices=["auto", "cpu", "cuda"], help="default: the profile's (auto)")
-    parser.add_argument("--resume", action="store_true", help="continue from <run>/<phase>/last.pt")
+    parser.add_argument("--resume", action="store_true", help="continue from <run>/<phase>/last.pt (from step 0, with a warning, if there is none yet)")
     parser.add_argument("--steps", type=int, help="total steps of the phase (default: the profile's)")
     parser.add_argument("--autoencoder", help="cgan only: autoencoder checkpoint (default <run>/autoencoder/best.pt)")
     parser.add_argument("--init-from", help="cgan only: start from this cGAN checkpoint's networks where the profile's "

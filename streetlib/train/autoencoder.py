@@ -48,6 +48,7 @@ from streetlib.train.loop import (
     precision,
     resolve_device,
     resolve_run,
+    resumable,
     run_loop,
     seed_everything,
     write_config,
@@ -70,7 +71,8 @@ def train_autoencoder(
     ----------
     config : a :class:`~streetlib.profile.Profile`, a profile YAML path, or a dict
     data, run, device : override the profile's ``data``, ``run`` and ``device``
-    resume : continue from ``<run>/autoencoder/last.pt`` (same architecture required)
+    resume : continue from ``<run>/autoencoder/last.pt`` (same architecture required; from step 0,
+        with a warning, when the run stopped before its first checkpoint)
     steps : total steps of the phase (overrides ``train_autoencoder.steps``)
     progress : show a tqdm bar
 
@@ -96,6 +98,7 @@ def _train_autoencoder(profile, phase, data_dir, out, process, resume, progress)
     state = LoopState(0, started=started)
     best, best_step = math.inf, -1
     last = out / "last.pt"
+    resume = resumable(last, resume)
     if resume:
         payload = load_checkpoint(last, kind=AUTOENCODER)
         check_same_architecture(profile, payload, last)

@@ -62,6 +62,7 @@ from streetlib.train.loop import (
     precision,
     resolve_device,
     resolve_run,
+    resumable,
     run_loop,
     seed_everything,
     write_config,
@@ -136,6 +137,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     if phase.diversity_weight > 0 and process.world > 1:
         raise StreetlibError("train_cgan.diversity_weight runs a second G forward per step, which "
                              "DistributedDataParallel does not allow; train it in one process")
+    resume = resumable(last, resume)
     payload = load_checkpoint(last, kind=CGAN) if resume else None
     start = load_checkpoint(init_from, kind=CGAN) if init_from and payload is None else None
     if payload is not None:

@@ -101,6 +101,17 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
+def resumable(last: Path, resume: bool) -> bool:
+    """Whether to resume from ``last``: a run killed before its first checkpoint has none, and
+    ``--resume`` then starts it from step 0 (with a warning) rather than refusing, so that the same
+    command finishes the run whenever it was stopped."""
+    if resume and not last.is_file():
+        warnings.warn(f"--resume: {last} does not exist yet (stopped before its first checkpoint?); "
+                      "starting from step 0", stacklevel=3)
+        return False
+    return resume
+
+
 def resolve_device(name: str = "auto", *, local_rank: int = 0) -> torch.device:
     """``auto`` -> CUDA when available, else CPU; ``cuda`` without CUDA is an error."""
     if name not in ("auto", "cpu", "cuda"):
