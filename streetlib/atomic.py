@@ -36,15 +36,32 @@ def _disk_full(error: BaseException) -> bool:
     return "No space left on device" in str(error) or "Disk quota exceeded" in str(error)
 
 
+#: below this many free bytes, a writer's failure is taken for a full disk whatever it says
+NEARLY_FULL_BYTES = 1 << 20
+
+
+def _free_bytes(where: Path) -> int | None:
+    folder = where if where.is_dir() else where.parent
+    try:
+        stat = os.statvfs(folder)
+    except OSError:
+        return None
+    return stat.f_bavail * stat.f_frsize
+
+
 @contextmanager
 def _full_disk_in_one_line(where: Path) -> Iterator[None]:
     try:
         yield
     except Exception as error:
-        if _disk_full(error):
-            raise StreetlibError(f"no space left on the device to write {where}; free some space or write "
-                                 "elsewhere (nothing was written under the final name)") from None
-        raise
+        # some writers (GDAL's shapefile driver: "Cannot write feature") never say why they failed
+        full = _disk_full(error)
+        free = None if full else _free_bytes(where)
+        if not full and (free is None or free >= NEARLY_FULL_BYTES):
+            raise
+        said = "" if free is None else f" ({free // 1024} KiB free; the writer said: {str(error).splitlines()[0]})"
+        raise StreetlibError(f"no space left on the device to write {where}{said}; free some space or write "
+                             "elsewhere (nothing was written under the final name)") from None
 
 
 @contextmanager

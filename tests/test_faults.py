@@ -161,6 +161,67 @@ def test_a_checkpoint_that_does_not_fit_keeps_the_previous_one(small_disk):
     assert not list(last.parent.glob("*.tmp*"))
 
 
+def _fill(disk: Path, leave_bytes: int) -> None:
+    stat = os.statvfs(disk)
+    (disk / "filler").write_bytes(b"\0" * max(0, stat.f_bavail * stat.f_frsize - leave_bytes))
+
+
+def _opens(path: Path) -> bool:
+    """Whether a file a command left reads back whole."""
+    try:
+        if path.suffix == ".gpkg":
+            import pyogrio
+
+            return all(pyogrio.read_info(path, layer=layer) is not None for layer, _ in pyogrio.list_layers(path))
+        if path.suffix == ".tif":
+            import rasterio
+
+            with rasterio.open(path) as raster:
+                raster.read()
+        elif path.suffix == ".png":
+            from PIL import Image
+
+            Image.open(path).load()
+        elif path.suffix == ".pdf":
+            return path.read_bytes().rstrip().endswith(b"%%EOF")
+        elif path.suffix == ".json":
+            json.loads(path.read_text())
+        elif path.suffix == ".pt":
+            import torch
+
+            torch.load(path, weights_only=True)
+        return True
+    except Exception:  # noqa: BLE001 - unreadable is the finding
+        return False
+
+
+@pytest.mark.parametrize("command, room_bytes", [("design", 48_000), ("design", 400_000), ("export", 48_000)])
+def test_design_and_export_on_a_full_disk_are_one_line_and_leave_only_whole_files(small_disk, tmp_path, command,
+                                                                                   room_bytes):
+    if command == "design":
+        args = ["design", "--recipe", SAMPLE, "--area", "kouvola", "--bbox", "26.935,60.525,26.953,60.534", "-n", "1",
+                "--out", str(small_disk / "out"), "--quiet"]
+    else:
+        from synthesis_fixtures import make_dataset, tiny_profile
+
+        from streetlib.train import train_autoencoder, train_cgan
+
+        profile = tiny_profile(make_dataset(tmp_path / "data"), tmp_path / "run", ae_steps=2, cgan_steps=2)
+        train_autoencoder(profile, progress=False)
+        args = ["export", str(train_cgan(profile, progress=False).last), "--out", str(small_disk / "out" / "model.pt")]
+    _fill(small_disk, room_bytes)  # room for none or some of the files, not for all of them
+    done = subprocess.run([STREETLIB, *args], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2, done.stderr
+    line = done.stderr.strip().splitlines()[-1]
+    assert line.startswith("streetlib: error: no space left on the device to write ") and str(small_disk) in line
+    assert "Traceback" not in done.stderr
+    left = [p for p in (small_disk / "out").rglob("*") if p.is_file()] if (small_disk / "out").exists() else []
+    assert not [p for p in left if p.name.startswith(".") or ".tmp" in p.name]  # no temporary leftovers
+    assert all(map(_opens, left)), [p.name for p in left if not _opens(p)]  # what is there is whole
+    if command == "export":
+        assert not left  # no model file at all
+
+
 def test_atomic_path_turns_any_writer_s_full_disk_into_one_line(tmp_path):
     import errno
 
@@ -176,6 +237,18 @@ def test_atomic_path_turns_any_writer_s_full_disk_into_one_line(tmp_path):
     with pytest.raises(ValueError, match="other"):  # anything else passes through unchanged
         with atomic_path(tmp_path / "x.bin"):
             raise ValueError("other")
+
+
+def test_a_writer_that_fails_without_saying_why_on_a_full_disk_is_the_same_line(small_disk):
+    _fill(small_disk, 0)
+    with pytest.raises(StreetlibError, match=r"no space left on the device to write .*x.shp \(\d+ KiB free; "
+                                             r"the writer said: Cannot write feature\)"):
+        with atomic_path(small_disk / "x.shp"):
+            raise RuntimeError("Cannot write feature")  # GDAL's shapefile driver on a full disk
+    (small_disk / "filler").unlink()
+    with pytest.raises(RuntimeError, match="Cannot write feature"):  # with room left it is not the disk
+        with atomic_path(small_disk / "x.shp"):
+            raise RuntimeError("Cannot write feature")
 
 
 @pytest.mark.skipif(shutil.which("flock") is None or shutil.which("make") is None, reason="needs make and flock(1)")
