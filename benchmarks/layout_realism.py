@@ -15,6 +15,11 @@ shipped model's card):
 - on uniform residential land (5,000 persons/km²): the mean pairwise agreement of four seeds,
   against that of pairs of real, mostly residential tiles of the split (a template drawn
   whatever the seed agrees with itself; real tiles of one land use do not);
+- a uniform residential region of ``--region-km`` (5,000 persons/km², designed as ``streetlib design``
+  does, tile by tile with halos): the mean pairwise agreement of its non-overlapping windows of one
+  tile, against the same real pairs. A layout that repeats itself across a zone, or that is drawn
+  by the distance to the region's border, agrees with itself; ``--region-figure`` draws each
+  model's region (PNG and PDF);
 - uniform tiles: street pixels on dense (8,000 /km²) over sparse (200 /km²) housing, and on
   commercial land over residential (``benchmarks/condition_response.py``'s tiles);
 - how much the layout traces land-use outlines: the share of street pixels within 10 m of a
@@ -53,6 +58,8 @@ from streetlib.legend import COMMERCIAL, RESIDENTIAL  # noqa: E402
 #: a real tile counts as "of one land use" for the variety reference when this share of it is residential
 RESIDENTIAL_TILE_SHARE = 0.6
 UNIFORM_DENSITY = 5000.0
+#: the uniform region's grid (m per pixel): the world recipe's
+REGION_RESOLUTION_M = 5.0
 #: "near a change of land use": within this distance of a pixel whose 3 x 3 neighbourhood holds two classes
 EDGE_REACH_M = 10.0
 
@@ -122,7 +129,40 @@ def mean_pairwise_agreement(rasters) -> float:
     return float(np.nanmean(values)) if values else math.nan
 
 
-def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int) -> dict[str, float]:
+def short_name(checkpoint: str) -> str:
+    """``runs/NAME/cgan/snapshots/step_019000.pt`` -> ``NAME @19000``; a model name as it is."""
+    path = Path(checkpoint)
+    if path.suffix != ".pt":
+        return checkpoint
+    run = path.parents[2].name if path.parent.name == "snapshots" else path.parents[1].name
+    step = path.stem.removeprefix("step_").lstrip("0")
+    return f"{run} @{step}" if path.stem.startswith("step_") else f"{run} {path.stem}"
+
+
+def uniform_region(synth, *, size_px: int, dropout: float | None, seed: int) -> np.ndarray:
+    """uint8 (size_px, size_px) layout of a uniform residential region, designed as ``streetlib design`` does."""
+    from rasterio.transform import from_origin
+
+    from streetlib.design import RegionConditions, synthesize_region
+
+    resolution_m = REGION_RESOLUTION_M
+    region = RegionConditions(
+        landuse=np.full((size_px, size_px), RESIDENTIAL, np.uint8),
+        population=np.full((size_px, size_px), UNIFORM_DENSITY, np.float32),
+        elevation=np.zeros((size_px, size_px), np.float32),
+        transform=from_origin(500_000.0, 5_000_000.0, resolution_m, resolution_m), crs="EPSG:32632")
+    return synthesize_region(synth, region, n=1, dropout=dropout, seed=seed, progress=False)[0]
+
+
+def window_agreement(raster: np.ndarray, window_px: int) -> float:
+    """Mean pairwise IoU (1 px tolerance) of the raster's non-overlapping ``window_px`` windows."""
+    rows, cols = raster.shape[0] // window_px, raster.shape[1] // window_px
+    windows = [raster[i * window_px:(i + 1) * window_px, j * window_px:(j + 1) * window_px]
+               for i in range(rows) for j in range(cols)]
+    return mean_pairwise_agreement(windows)
+
+
+def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, region_px: int = 0) -> dict[str, float]:
     """One model on the tiles (and on uniform tiles): the summary, agreement and uniform-tile numbers."""
     from tqdm.auto import tqdm
 
@@ -131,11 +171,12 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int) ->
     rows, agreement = [], []
     for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
         rasters = synth.sample(tile, n=samples, dropout=dropout, seed=seed + i)
-        rows += [tile_row(r, tile) for r in rasters]
+        rows += [dict(tile_row(r, tile), tile=i) for r in rasters]
         if samples >= 2:
             agreement.append(street_agreement(rasters[0], rasters[1]))
     size = synth.profile.tile_size_px
     out = summary(rows)
+    out["rows"] = rows
     out["sample_agreement"] = float(np.nanmean(agreement)) if agreement else math.nan
 
     def share(code, density, n=8, start=seed):
@@ -149,6 +190,10 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int) ->
     _, commercial = share(COMMERCIAL, 0.0)
     out["uniform_dense_over_sparse"] = dense / sparse if sparse else math.nan
     out["uniform_commercial_over_residential"] = commercial / dense if dense else math.nan
+    if region_px:
+        region = uniform_region(synth, size_px=region_px, dropout=dropout, seed=seed)
+        out["uniform_region_window_agreement"] = window_agreement(region, size)
+        out["uniform_region"] = region
     return out
 
 
@@ -162,9 +207,34 @@ def table_row(name: str, r: dict[str, float], real: dict[str, float]) -> str:
 
     return (f"| {name} | {ratio('junctions')} | {ratio('length_m')} | {ratio('city_blocks')} | "
             f"{ratio('residential_km_per_km2')} | {plain('circuity_median', '{:.3f}')} | {plain('orientation_entropy')} | "
-            f"{plain('sample_agreement')} | {plain('uniform_seed_agreement')} | {plain('uniform_dense_over_sparse')} | "
+            f"{plain('sample_agreement')} | {plain('uniform_seed_agreement')} | "
+            f"{plain('uniform_region_window_agreement')} | {plain('uniform_dense_over_sparse')} | "
             f"{plain('uniform_commercial_over_residential')} | {plain('street_near_edge_share')} "
             f"({plain('chance_near_edge_share')}) |")
+
+
+def print_by_area(manifest: dict, ids: list[str], tiles, rows: dict[str, list[dict]]) -> None:
+    """Per area: tiles, mapped land-use share and population (means over its tiles), the real junctions
+    and length per tile, and each model's junctions and length as ratios of the real."""
+    entries = {t["id"]: t for t in manifest["tiles"]}
+    areas = [entries[i]["area"] for i in ids]
+    real = [tile_row(t.streets, t) for t in tiles]
+    names = list(rows)
+    print("\n| area | tiles | land use mapped | persons/km² | real junctions | real length (m) | "
+          + " | ".join(f"{n}: junctions / real | {n}: length / real" for n in names) + " |")
+    print("| --- |" + " ---: |" * (5 + 2 * len(names)))
+    for area in sorted(set(areas)):
+        mine = [k for k, a in enumerate(areas) if a == area]
+        junctions = np.mean([real[k]["junctions"] for k in mine])
+        length = np.mean([real[k]["length_m"] for k in mine])
+        mapped = np.mean([entries[ids[k]]["landuse_mapped_fraction"] for k in mine])
+        people = np.mean([entries[ids[k]]["mean_population_density"] for k in mine])
+        cells = []
+        for n in names:
+            model = [r for r in rows[n] if r["tile"] in mine]
+            cells += [f"{np.mean([r['junctions'] for r in model]) / junctions:.2f}" if junctions else "-",
+                      f"{np.mean([r['length_m'] for r in model]) / length:.2f}" if length else "-"]
+        print(f"| {area} | {len(mine)} | {mapped:.2f} | {people:.0f} | {junctions:.1f} | {length:.0f} | " + " | ".join(cells) + " |")
 
 
 def main(argv=None) -> int:
@@ -178,6 +248,11 @@ def main(argv=None) -> int:
     parser.add_argument("--dropout", type=float, default=None, help="default: the rate G was trained with")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--region-km", type=float, default=5.12,
+                        help="side of the uniform region (km; 0 = none); measured in whole tiles")
+    parser.add_argument("--region-figure", help="draw each model's uniform region into this PNG (and PDF)")
+    parser.add_argument("--by-area", action="store_true",
+                        help="also a table per area: its mapped land share, real junctions, each model's ratios")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args(argv)
 
@@ -195,15 +270,30 @@ def main(argv=None) -> int:
     residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
     real["sample_agreement"] = math.nan
     real["uniform_seed_agreement"] = mean_pairwise_agreement(residential)  # pairs of real residential tiles
+    real["uniform_region_window_agreement"] = real["uniform_seed_agreement"]
     results = {"real": real}
     for checkpoint in args.checkpoint:
-        results[checkpoint] = evaluate(load_synthesizer(checkpoint), tiles, samples=args.samples,
-                                       dropout=args.dropout, seed=args.seed)
+        synth = load_synthesizer(checkpoint)
+        tile_px = synth.profile.tile_size_px
+        region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
+        results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,
+                                       region_px=region_px)
+    regions = {name: r.pop("uniform_region") for name, r in results.items() if "uniform_region" in r}
+    rows = {name: r.pop("rows") for name, r in results.items() if "rows" in r}
+    if args.region_figure and regions:
+        from streetlib.plot import plot_samples, save_figure
+
+        fig = plot_samples(np.stack(list(regions.values())), labels=[short_name(name) for name in regions],
+                           title=f"uniform residential land, {UNIFORM_DENSITY:.0f} persons/km², seed {args.seed}")
+        fig.set_size_inches(4.5 * len(regions), 4.9)  # thin strokes of a 1,024 px region need the room
+        fig.tight_layout()
+        save_figure(fig, args.region_figure)
 
     print(f"{len(tiles)} disjoint {args.split} tiles of {args.data}, {args.samples} samples each; "
           f"real residential tiles for the variety reference: {len(residential)}\n")
     header = ("| model | junctions / real | length / real | city blocks / real | residential density / real | "
               "circuity (median) | orientation entropy | two samples: IoU | uniform land, 4 seeds: IoU | "
+              "uniform region, its tiles: IoU | "
               "dense / sparse | commercial / residential | street px near a land-use edge (chance) |")
     print(header)
     print("| --- |" + " ---: |" * (header.count("|") - 2))
@@ -211,6 +301,8 @@ def main(argv=None) -> int:
         print(table_row(name, r, real))
     print(f"\nreal per tile: {real['junctions']:.1f} junctions, {real['length_m']:.0f} m, {real['city_blocks']:.2f} city "
           f"blocks, {real['residential_km_per_km2']:.1f} km/km² on residential land")
+    if args.by_area:
+        print_by_area(manifest, [ids[int(i)] for i in picks], tiles, rows)
     if args.json:
         from streetlib.atomic import write_json_atomic
 

@@ -8,6 +8,10 @@ PDF) and prints a markdown table (every ``--every``-th row, and the best).
 Usage::
 
     .venv/bin/python benchmarks/learning_curve.py --run runs/world --out docs/world_learning_curve.png
+
+With ``--compare RUN ...`` (runs that started from one state, ``--run`` giving that state's own
+curve), a second figure draws each run's score and junctions per tile against the step
+(``--compare-out``).
 """
 
 from __future__ import annotations
@@ -30,6 +34,9 @@ def main(argv=None) -> int:
     parser.add_argument("--every", type=int, default=2, help="table rows: every N-th evaluation")
     parser.add_argument("--chosen", type=int, help="the step of the checkpoint that shipped, marked in the figure")
     parser.add_argument("--title", help="figure title (default: RUN: validation areas)")
+    parser.add_argument("--compare", nargs="+", default=[], help="runs that continued from --run's --chosen step")
+    parser.add_argument("--compare-out", help="figure of the compared runs (PNG + PDF)")
+    parser.add_argument("--real-junctions", type=float, help="the real junctions per tile, drawn in the comparison")
     args = parser.parse_args(argv)
 
     from streetlib.plot import plot_learning_curve, save_figure
@@ -40,6 +47,16 @@ def main(argv=None) -> int:
     if args.out:
         save_figure(plot_learning_curve(validation, losses, chosen_step=args.chosen,
                                         title=args.title or f"{args.run}: validation areas"), args.out)
+    if args.compare and args.compare_out:
+        from streetlib.plot import plot_validation_curves
+
+        start = None
+        if args.chosen is not None and (validation["step"] == args.chosen).any():
+            row = validation[validation["step"] == args.chosen].iloc[0]
+            start = (args.chosen, float(row["score"]), float(row["synthesized_mean_intersection_count"]))
+        curves = {Path(run).name: read_losses(Path(run) / "cgan" / "validation.csv") for run in args.compare}
+        save_figure(plot_validation_curves(curves, start=start, real_junctions=args.real_junctions,
+                                           title=f"continued from {args.run}"), args.compare_out)
     best = int(validation["score"].idxmin())
     picks = sorted(set(range(0, len(validation), args.every)) | {best, len(validation) - 1})
     print("| step | hours | score | KS | " + " | ".join(f"W1/σ {LABELS[m]}" for m in METRICS)

@@ -415,9 +415,12 @@ def plot_cgan_samples(real, plain, dropped, landuse, ids, *, rate: float, step: 
     return fig
 
 
-def plot_samples(samples: np.ndarray, landuse: np.ndarray | None = None, *, title: str = "", real: np.ndarray | None = None) -> Figure:
-    """(real,) then each sample drawn over land-use colours (or grey when no land use)."""
-    panels = ([("real", real)] if real is not None else []) + [(f"sample {i}", s) for i, s in enumerate(samples)]
+def plot_samples(samples: np.ndarray, landuse: np.ndarray | None = None, *, title: str = "", real: np.ndarray | None = None,
+                 labels: Sequence[str] | None = None) -> Figure:
+    """(real,) then each sample drawn over land-use colours (or grey when no land use); ``labels``
+    names the samples (default "sample i")."""
+    labels = list(labels) if labels is not None else [f"sample {i}" for i in range(len(samples))]
+    panels = ([("real", real)] if real is not None else []) + list(zip(labels, samples))
     cols = min(len(panels), 5)
     rows = -(-len(panels) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(2.4 * cols, 2.5 * rows), squeeze=False)
@@ -629,6 +632,38 @@ def draw_graph(ax, G, *, landuse=None, transform=None, by_component: bool = Fals
     ax.set_yticks([])
     if landuse is None or transform is None:
         ax.autoscale_view()
+
+
+def plot_validation_curves(curves: Mapping[str, pd.DataFrame], *, start: tuple[int, float, float] | None = None,
+                           real_junctions: float | None = None, title: str = ""):
+    """Several runs' validation score (left) and junctions per tile (right) against the step.
+
+    Parameters
+    ----------
+    curves : run name -> DataFrame of its ``validation.csv`` (``streetlib.train.read_losses``)
+    start : (step, score, junctions per tile) of the state the runs started from, drawn as a star
+    real_junctions : the real tiles' junctions per tile, drawn as a line
+    """
+    import matplotlib.pyplot as plt
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.8))
+    for name, table in curves.items():
+        left.plot(table["step"], table["score"], "-o", ms=3, label=name)
+        right.plot(table["step"], table["synthesized_mean_intersection_count"], "-o", ms=3, label=name)
+    if start is not None:
+        left.plot(start[0], start[1], "k*", ms=10, label=f"start: step {start[0]}")
+        right.plot(start[0], start[2], "k*", ms=10)
+    if real_junctions is not None:
+        right.axhline(real_junctions, color="k", lw=0.8, ls="--", label="real")
+    left.set_title("validation score (lower is closer)", fontsize=9)
+    right.set_title("junctions per tile", fontsize=9)
+    for ax in (left, right):
+        ax.set_xlabel("step")
+        ax.legend(fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
 
 
 def plot_learning_curve(validation, losses, *, chosen_step: int | None = None, title: str = ""):

@@ -196,6 +196,13 @@ def test_validation_during_training_keeps_the_best_and_changes_nothing_else(data
     fig = plot_learning_curve(table, read_losses(gan.directory), chosen_step=kept)
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert f"best: step {best['step']}" in legend and f"shipped: step {kept}" in legend
+    # runs continued from one state: one curve per run, the state drawn where it was
+    from streetlib.plot import plot_validation_curves
+
+    fig = plot_validation_curves({"a": table, "b": table.iloc[1:]}, start=(3, 0.5, 2.0), real_junctions=4.0)
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert legend == ["a", "b", "start: step 3"]
+    assert [len(line.get_xdata()) for line in fig.axes[1].get_lines()][:2] == [2, 1]
 
 
 def test_synthesis_uses_the_moving_average_of_g_when_trained_with_one(data, tmp_path):
