@@ -28,7 +28,12 @@ def test_two_process_cgan_stays_in_sync(tmp_path):
     assert proc.returncode == 0, proc.stderr if len(proc.stderr) < 8000 else proc.stderr[:4000] + "\n...\n" + proc.stderr[-4000:]
     report = json.loads((tmp_path / "run" / "cgan" / "ddp_sync.json").read_text())
     assert report["world_size"] == 2
-    assert report["in_sync"], report
-    assert report["ranks"][0]["generator"] and report["ranks"][0]["discriminator"]
+    # the ranks' own fingerprints (per-parameter sums), compared here rather than trusting the verdict
+    first, second = report["ranks"]
+    assert set(first) == set(second) >= {"generator", "discriminator"}
+    for name in first:
+        assert len(first[name]) == len(second[name]) > 0
+        assert first[name] == pytest.approx(second[name], rel=1e-9, abs=1e-9), name
+    assert report["in_sync"]
     payload = load_checkpoint(tmp_path / "run" / "cgan" / "last.pt", kind="cgan")
     assert payload["step"] == 3 and payload["world_size"] == 2

@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 import torch
@@ -334,6 +335,23 @@ def test_export_of_a_snapshot_keeps_its_validation_row(trained, tmp_path):
     (run / "validation.csv").write_text("step,seconds,score,explained_share\n20,1.0,0.9,\n40,2.0,0.5,0.96\n")
     shipped = torch.load(export_model(snapshot, tmp_path / "tiny.pt"), weights_only=True)
     assert shipped["extra"]["validation"] == {"step": 40.0, "seconds": 2.0, "score": 0.5, "explained_share": 0.96}
+
+
+def test_the_export_command_writes_what_the_function_writes(trained, tmp_path):
+    # streetlib export as a user types it, against export_model called directly
+    _, _, gan = trained
+    recipe = tmp_path / "recipe.yaml"
+    recipe.write_text("name: tiny\n")
+    done = subprocess.run([str(Path(sys.executable).parent / "streetlib"), "export", str(gan.last), "--out",
+                           str(tmp_path / "cli.pt"), "--recipe", str(recipe), "--machine", "test"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    cli = torch.load(tmp_path / "cli.pt", weights_only=True)
+    direct = torch.load(export_model(gan.last, tmp_path / "direct.pt", recipe=recipe, notes={"machine": "test"}),
+                        weights_only=True)
+    assert cli["extra"]["machine"] == "test" and cli["extra"]["recipe_sha256"] == direct["extra"]["recipe_sha256"]
+    for net in ("encoder", "generator"):
+        assert all(torch.equal(cli["models"][net][k], direct["models"][net][k]) for k in direct["models"][net])
 
 
 @pytest.mark.parametrize("optimizer", [False, True])
