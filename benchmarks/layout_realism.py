@@ -253,6 +253,9 @@ def main(argv=None) -> int:
     parser.add_argument("--region-figure", help="draw each model's uniform region into this PNG (and PDF)")
     parser.add_argument("--by-area", action="store_true",
                         help="also a table per area: its mapped land share, real junctions, each model's ratios")
+    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default="zeros",
+                        help="padding of the encoder's last conv (trained: zeros, the only conv of A and G that "
+                             "pads with zeros); reflect, a diagnostic, removes the frame F_s has at every border")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args(argv)
 
@@ -274,6 +277,7 @@ def main(argv=None) -> int:
     results = {"real": real}
     for checkpoint in args.checkpoint:
         synth = load_synthesizer(checkpoint)
+        synth.encoder.output[0].padding_mode = args.encoder_output_padding
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,

@@ -32,6 +32,8 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--min-explained", type=float, default=0.95)
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default="zeros",
+                        help="padding of the encoder's last conv (trained: zeros); reflect is a diagnostic")
     args = parser.parse_args(argv)
 
     import torch
@@ -49,6 +51,7 @@ def main(argv=None) -> int:
     rows = []
     for path in args.checkpoints:
         synth = load_synthesizer(path)
+        synth.encoder.output[0].padding_mode = args.encoder_output_padding
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
