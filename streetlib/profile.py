@@ -86,6 +86,10 @@ class AutoencoderOptions:
     max_width: int = 256
     res_blocks: int = 3  # per side (encoder and decoder)
     feature_channels: int = 16  # channels of F_s
+    # padding of the encoder's last conv; zeros (as the shipped model was trained) gives F_s a frame at
+    # every tile's and region's border, from which G draws rings on uniform land (RESULTS, "Where the
+    # frames come from"); reflect, as every other conv of A and G, leaves a uniform tile uniform
+    output_padding: Literal["zeros", "reflect"] = "zeros"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -330,9 +334,11 @@ def architecture(profile: Profile) -> dict[str, Any]:
 
     Which land counts as unknown (``encoding.unmapped_below``, ``unmapped_window_px``) is left out:
     it changes no band, only which pixels are all zero in the land-use bands, and a trained model
-    can be taught it by resuming (benchmarks/profiles/world_unknown_finetune.yaml).
+    can be taught it by resuming (benchmarks/profiles/world_unknown_finetune.yaml). So is the
+    padding of the encoder's last conv (``autoencoder.output_padding``), which has no weights.
     """
     data = profile_to_dict(profile)
     out = {key: data[key] for key in ("tile_size_px", "encoding", "autoencoder", "generator", "discriminator")}
     out["encoding"] = {k: v for k, v in out["encoding"].items() if k not in ("unmapped_below", "unmapped_window_px")}
+    out["autoencoder"] = {k: v for k, v in out["autoencoder"].items() if k != "output_padding"}
     return out

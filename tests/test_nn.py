@@ -268,3 +268,14 @@ def test_spade_starts_as_the_plain_normalisation():
     assert all(not m.modulation.weight.any() and not m.modulation.bias.any() for m in layers)
     with pytest.raises(StreetlibError, match="conditioning must be"):
         define_generator(3, dataclasses.replace(options, conditioning="film"), 64)
+
+
+@pytest.mark.parametrize("padding, uniform", [("zeros", False), ("reflect", True)])
+def test_the_encoder_s_last_padding_decides_whether_a_uniform_tile_has_a_border_frame(padding, uniform):
+    # zeros (as the shipped model was trained) marks the border cells of F_s; reflect keeps them like the rest
+    torch.manual_seed(0)
+    ae = _lively(define_autoencoder(3, dataclasses.replace(TINY_AE, output_padding=padding), 64)).eval()
+    with torch.no_grad():
+        features = ae.encoder(torch.full((1, 3, 64, 64), 0.3))
+    spread = (features - features[..., 4:5, 4:5]).abs().amax().item()
+    assert (spread < 1e-5) == uniform, spread

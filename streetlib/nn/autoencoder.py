@@ -38,7 +38,8 @@ class Encoder(nn.Module):
         self.input = ConvNormAct(in_channels, w[0], 7)
         self.down = nn.Sequential(*(DownBlock(w[i], w[i + 1]) for i in range(N_DOWN)))
         self.res = nn.Sequential(*(ResBlock(w[-1]) for _ in range(options.res_blocks)))
-        self.output = nn.Sequential(nn.Conv2d(w[-1], options.feature_channels, 3, padding=1), nn.Tanh())
+        self.output = nn.Sequential(
+            nn.Conv2d(w[-1], options.feature_channels, 3, padding=1, padding_mode=options.output_padding), nn.Tanh())
         self.append_bands = False
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
