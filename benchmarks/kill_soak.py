@@ -106,7 +106,7 @@ def soak(name: str, spec: dict, kills: int, work: Path, rng: random.Random) -> d
             elif path.suffix in DETERMINISTIC and twin.is_file():
                 ok = filecmp.cmp(path, twin, shallow=False)
             else:
-                ok = _whole_file(path)
+                ok = whole_file(path)
             if not ok:
                 result["failures"].append(f"kill {k}: {path.relative_to(out)} is not whole")
         again = subprocess.run(spec["run"](out) + spec.get("rerun", []), capture_output=True, text=True)
@@ -133,13 +133,25 @@ def _complete_rows(path: Path) -> bool:
     return not lines or (text.endswith("\n") and all(line.count(",") == lines[0].count(",") for line in lines))
 
 
-def _whole_file(path: Path) -> bool:
+def whole_file(path: Path) -> bool:
+    """Whether a file a command left reads back whole (``tests/test_faults.py`` uses it too)."""
     try:
         if path.suffix in (".gpkg", ".shp"):
             import pyogrio
 
             for layer, _ in pyogrio.list_layers(path):
                 pyogrio.read_info(path, layer=layer)
+        elif path.suffix == ".tif":
+            import rasterio
+
+            with rasterio.open(path) as raster:
+                raster.read()
+        elif path.suffix == ".png":
+            from PIL import Image
+
+            Image.open(path).load()
+        elif path.suffix == ".json":
+            json.loads(path.read_text())
         elif path.suffix == ".pt":
             import torch
 

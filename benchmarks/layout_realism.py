@@ -213,12 +213,12 @@ def table_row(name: str, r: dict[str, float], real: dict[str, float]) -> str:
             f"({plain('chance_near_edge_share')}) |")
 
 
-def print_by_area(manifest: dict, ids: list[str], tiles, rows: dict[str, list[dict]]) -> None:
+def print_by_area(manifest: dict, ids: list[str], real: list[dict], rows: dict[str, list[dict]]) -> None:
     """Per area: tiles, mapped land-use share and population (means over its tiles), the real junctions
-    and length per tile, and each model's junctions and length as ratios of the real."""
+    and length per tile (``real``: :func:`tile_row` of each real tile), and each model's junctions and
+    length as ratios of the real."""
     entries = {t["id"]: t for t in manifest["tiles"]}
     areas = [entries[i]["area"] for i in ids]
-    real = [tile_row(t.streets, t) for t in tiles]
     names = list(rows)
     print("\n| area | tiles | land use mapped | persons/km² | real junctions | real length (m) | "
           + " | ".join(f"{n}: junctions / real | {n}: length / real" for n in names) + " |")
@@ -269,7 +269,8 @@ def main(argv=None) -> int:
     ids = disjoint_tiles(manifest, tile_ids(manifest, args.split))
     picks = np.unique(np.linspace(0, len(ids) - 1, min(args.tiles, len(ids))).round().astype(int))
     tiles = [read_tile(args.data, ids[int(i)], manifest) for i in picks]
-    real = summary([tile_row(t.streets, t) for t in tiles])
+    real_rows = [tile_row(t.streets, t) for t in tiles]
+    real = summary(real_rows)
     residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
     real["sample_agreement"] = math.nan
     real["uniform_seed_agreement"] = mean_pairwise_agreement(residential)  # pairs of real residential tiles
@@ -277,7 +278,7 @@ def main(argv=None) -> int:
     results = {"real": real}
     for checkpoint in args.checkpoint:
         synth = load_synthesizer(checkpoint)
-        synth.encoder.output[0].padding_mode = args.encoder_output_padding
+        synth.encoder.output_padding = args.encoder_output_padding
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,
@@ -306,7 +307,7 @@ def main(argv=None) -> int:
     print(f"\nreal per tile: {real['junctions']:.1f} junctions, {real['length_m']:.0f} m, {real['city_blocks']:.2f} city "
           f"blocks, {real['residential_km_per_km2']:.1f} km/km² on residential land")
     if args.by_area:
-        print_by_area(manifest, [ids[int(i)] for i in picks], tiles, rows)
+        print_by_area(manifest, [ids[int(i)] for i in picks], real_rows, rows)
     if args.json:
         from streetlib.atomic import write_json_atomic
 

@@ -51,7 +51,7 @@ def main(argv=None) -> int:
     rows = []
     for path in args.checkpoints:
         synth = load_synthesizer(path)
-        synth.encoder.output[0].padding_mode = args.encoder_output_padding
+        synth.encoder.output_padding = args.encoder_output_padding
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")

@@ -23,6 +23,8 @@ from streetlib.errors import StreetlibError
 ROOT = Path(__file__).resolve().parents[1]
 STREETLIB = str(Path(sys.executable).parent / "streetlib")
 SAMPLE = str(ROOT / "data_recipes" / "sample.yaml")
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from kill_soak import whole_file  # noqa: E402  (the soak's own check of what a killed command left)
 
 
 def _children(pid: int) -> list[int]:
@@ -166,35 +168,6 @@ def _fill(disk: Path, leave_bytes: int) -> None:
     (disk / "filler").write_bytes(b"\0" * max(0, stat.f_bavail * stat.f_frsize - leave_bytes))
 
 
-def _opens(path: Path) -> bool:
-    """Whether a file a command left reads back whole."""
-    try:
-        if path.suffix == ".gpkg":
-            import pyogrio
-
-            return all(pyogrio.read_info(path, layer=layer) is not None for layer, _ in pyogrio.list_layers(path))
-        if path.suffix == ".tif":
-            import rasterio
-
-            with rasterio.open(path) as raster:
-                raster.read()
-        elif path.suffix == ".png":
-            from PIL import Image
-
-            Image.open(path).load()
-        elif path.suffix == ".pdf":
-            return path.read_bytes().rstrip().endswith(b"%%EOF")
-        elif path.suffix == ".json":
-            json.loads(path.read_text())
-        elif path.suffix == ".pt":
-            import torch
-
-            torch.load(path, weights_only=True)
-        return True
-    except Exception:  # noqa: BLE001 - unreadable is the finding
-        return False
-
-
 @pytest.mark.parametrize("command, room_bytes", [("design", 48_000), ("design", 400_000), ("export", 48_000)])
 def test_design_and_export_on_a_full_disk_are_one_line_and_leave_only_whole_files(small_disk, tmp_path, command,
                                                                                    room_bytes):
@@ -217,7 +190,7 @@ def test_design_and_export_on_a_full_disk_are_one_line_and_leave_only_whole_file
     assert "Traceback" not in done.stderr
     left = [p for p in (small_disk / "out").rglob("*") if p.is_file()] if (small_disk / "out").exists() else []
     assert not [p for p in left if p.name.startswith(".") or ".tmp" in p.name]  # no temporary leftovers
-    assert all(map(_opens, left)), [p.name for p in left if not _opens(p)]  # what is there is whole
+    assert all(map(whole_file, left)), [p.name for p in left if not whole_file(p)]  # what is there is whole
     if command == "export":
         assert not left  # no model file at all
 

@@ -42,6 +42,15 @@ class Encoder(nn.Module):
             nn.Conv2d(w[-1], options.feature_channels, 3, padding=1, padding_mode=options.output_padding), nn.Tanh())
         self.append_bands = False
 
+    @property
+    def output_padding(self) -> str:
+        """Padding of the last conv (``AutoencoderOptions.output_padding``); settable, it has no weights."""
+        return self.output[0].padding_mode
+
+    @output_padding.setter
+    def output_padding(self, mode: str) -> None:
+        self.output[0].padding_mode = mode
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         f = self.output(self.res(self.down(self.input(x))))
         return torch.cat([f, F.avg_pool2d(x, SCALE)], dim=1) if self.append_bands else f
