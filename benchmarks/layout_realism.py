@@ -28,6 +28,10 @@ shipped model's card):
   that draws only along them draws no street inside a zone.
 
 Samples use the rate G was trained with (``--dropout`` to change it) and seeds ``--seed`` + i.
+``--erase-landuse`` shows G each populated tile with its land use erased but water and parkland
+(:func:`streetlib.train.data.erase_landuse`), the way an unmapped city with a census looks to the
+model, and scores what it draws against the real tile: how a model fares where land use is unknown,
+measured on areas that choose nothing about the test cities.
 
 Usage::
 
@@ -38,6 +42,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import math
 import sys
@@ -54,6 +59,7 @@ from condition_response import uniform_tile  # noqa: E402
 from sample_quality import disjoint_tiles  # noqa: E402
 
 from streetlib.legend import COMMERCIAL, RESIDENTIAL  # noqa: E402
+from streetlib.train.data import erase_landuse as erase_landuse_of  # noqa: E402
 
 #: a real tile counts as "of one land use" for the variety reference when this share of it is residential
 RESIDENTIAL_TILE_SHARE = 0.6
@@ -162,15 +168,20 @@ def window_agreement(raster: np.ndarray, window_px: int) -> float:
     return mean_pairwise_agreement(windows)
 
 
-def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, region_px: int = 0) -> dict[str, float]:
-    """One model on the tiles (and on uniform tiles): the summary, agreement and uniform-tile numbers."""
+def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, region_px: int = 0,
+             erase_landuse: bool = False) -> dict[str, float]:
+    """One model on the tiles (and on uniform tiles): the summary, agreement and uniform-tile numbers.
+
+    ``erase_landuse``: G sees each tile's land use erased as training's ``loader.landuse_dropout``
+    erases it (a city nobody mapped, with its population); the layouts are scored against the real tile."""
     from tqdm.auto import tqdm
 
     from streetlib.quality import street_agreement
 
     rows, agreement = [], []
     for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
-        rasters = synth.sample(tile, n=samples, dropout=dropout, seed=seed + i)
+        seen = dataclasses.replace(tile, landuse=erase_landuse_of(tile.landuse, tile.population)) if erase_landuse else tile
+        rasters = synth.sample(seen, n=samples, dropout=dropout, seed=seed + i)
         rows += [dict(tile_row(r, tile), tile=i) for r in rasters]
         if samples >= 2:
             agreement.append(street_agreement(rasters[0], rasters[1]))
@@ -256,6 +267,9 @@ def main(argv=None) -> int:
     parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default="zeros",
                         help="padding of the encoder's last conv (trained: zeros, the only conv of A and G that "
                              "pads with zeros); reflect, a diagnostic, removes the frame F_s has at every border")
+    parser.add_argument("--erase-landuse", action="store_true",
+                        help="G sees every populated tile's land use erased but water and parkland (as "
+                             "loader.landuse_dropout trains it): a mapped area seen as an unmapped city would be")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args(argv)
 
@@ -282,7 +296,7 @@ def main(argv=None) -> int:
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,
-                                       region_px=region_px)
+                                       region_px=region_px, erase_landuse=args.erase_landuse)
     regions = {name: r.pop("uniform_region") for name, r in results.items() if "uniform_region" in r}
     rows = {name: r.pop("rows") for name, r in results.items() if "rows" in r}
     if args.region_figure and regions:

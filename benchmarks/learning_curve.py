@@ -38,6 +38,8 @@ def main(argv=None) -> int:
     parser.add_argument("--compare-out", help="figure of the compared runs (PNG + PDF)")
     parser.add_argument("--real-junctions", type=float, help="the real junctions per tile, drawn in the comparison")
     args = parser.parse_args(argv)
+    if bool(args.compare) != bool(args.compare_out):
+        parser.error("--compare and --compare-out go together: the runs to compare and the figure to draw them in")
 
     from streetlib.plot import plot_learning_curve, save_figure
     from streetlib.train import read_losses
@@ -47,7 +49,7 @@ def main(argv=None) -> int:
     if args.out:
         save_figure(plot_learning_curve(validation, losses, chosen_step=args.chosen,
                                         title=args.title or f"{args.run}: validation areas"), args.out)
-    if args.compare and args.compare_out:
+    if args.compare:
         from streetlib.plot import plot_validation_curves
 
         start = None

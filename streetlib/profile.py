@@ -148,6 +148,9 @@ class DiscriminatorOptions:
     # further discriminators of the same design on the tile average-pooled 2x, 4x, ... (pix2pixHD); the coarsest
     # one's patch is the whole pooled tile, so it sees a whole tile's density with its conditions; 1 = the paper's
     scales: int = 1
+    # padding of the head's last conv (the one conv of D that pads with zeros, as the shipped model was trained):
+    # zeros lets the coarsest scale, whose patch is the whole tile, tell where the tile ends; reflect does not
+    head_padding: Literal["zeros", "reflect"] = "zeros"
 
     @property
     def stride_px(self) -> int:
@@ -217,6 +220,11 @@ class Loader:
     # training tiles need at least this share of pixels in a land-use class other than "other": a tile
     # whose land use is unmapped would teach G that "other" stands for its streets (0: keep every tile)
     min_landuse_mapped: float = 0.0
+    # share of training items whose land use is erased (every class but water and parkland becomes "other", which
+    # the encoding then reads as unknown), as on a city whose land-use polygons nobody drew; only items with people
+    # living on them, so that G learns unknown land's streets from the population instead of from the outlines
+    # (streetlib.train.data.erase_landuse); 0 = off
+    landuse_dropout: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -269,6 +277,11 @@ class Profile:
             if not 0 <= p.ema_decay < 1:
                 raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
 
+        if not 0.0 <= self.loader.landuse_dropout <= 1.0:
+            raise StreetlibError(f"{where}: loader.landuse_dropout must be in [0, 1], got {self.loader.landuse_dropout}")
+        if self.loader.landuse_dropout > 0 and self.encoding.unmapped_below <= 0:
+            raise StreetlibError(f"{where}: loader.landuse_dropout needs encoding.unmapped_below > 0 (erased land use "
+                                 "must read as unknown, not as open land)")
         if min(self.discriminator.input_noise, self.discriminator.input_blur_px) < 0:
             raise StreetlibError(f"{where}: discriminator.input_noise and input_blur_px must be >= 0 (0 = off)")
         if self.train_cgan.density_weight > 0 and self.tile_size_px % self.train_cgan.density_cell_px:
@@ -335,10 +348,12 @@ def architecture(profile: Profile) -> dict[str, Any]:
     Which land counts as unknown (``encoding.unmapped_below``, ``unmapped_window_px``) is left out:
     it changes no band, only which pixels are all zero in the land-use bands, and a trained model
     can be taught it by resuming (benchmarks/profiles/world_unknown_finetune.yaml). So is the
-    padding of the encoder's last conv (``autoencoder.output_padding``), which has no weights.
+    padding of the encoder's last conv (``autoencoder.output_padding``) and of D's head
+    (``discriminator.head_padding``), which have no weights.
     """
     data = profile_to_dict(profile)
     out = {key: data[key] for key in ("tile_size_px", "encoding", "autoencoder", "generator", "discriminator")}
     out["encoding"] = {k: v for k, v in out["encoding"].items() if k not in ("unmapped_below", "unmapped_window_px")}
     out["autoencoder"] = {k: v for k, v in out["autoencoder"].items() if k != "output_padding"}
+    out["discriminator"] = {k: v for k, v in out["discriminator"].items() if k != "head_padding"}
     return out

@@ -279,3 +279,15 @@ def test_the_encoder_s_last_padding_decides_whether_a_uniform_tile_has_a_border_
         features = ae.encoder(torch.full((1, 3, 64, 64), 0.3))
     spread = (features - features[..., 4:5, 4:5]).abs().amax().item()
     assert (spread < 1e-5) == uniform, spread
+
+
+@pytest.mark.parametrize("padding, uniform", [("zeros", False), ("reflect", True)])
+def test_the_discriminator_head_s_padding_decides_whether_it_sees_where_a_tile_ends(padding, uniform):
+    # zeros (as the shipped model was trained) scores a uniform tile's border cells apart from the rest
+    torch.manual_seed(0)
+    options = dataclasses.replace(TINY_D, scores="position", dropout=0.0, head_padding=padding)
+    d = _lively(define_discriminator(3, options, 64)).eval()
+    with torch.no_grad():
+        scores = d(torch.full((1, 1, 64, 64), 0.5), torch.full((1, 3, 8, 8), 0.3))
+    spread = (scores - scores[..., 3:4, 3:4]).abs().amax().item()
+    assert (spread < 1e-5) == uniform, spread

@@ -549,3 +549,36 @@ def test_widened_inputs_start_as_the_network_they_extend(trained):
     bands = torch.randn(2, profile.encoding.channels, 4, 4)
     with torch.no_grad():  # zeros for the new input channels: the same output whatever they hold
         assert torch.allclose(g(torch.cat([f, bands], 1)), plain(f), atol=1e-6)
+
+
+def test_landuse_dropout_erases_the_land_use_of_populated_tiles_only(data, tmp_path):
+    from streetlib.encoding import N_LANDUSE_CODES
+    from streetlib.legend import PARKLAND, WATER
+    from streetlib.profile import Encoding, Loader
+    from streetlib.tileset import TileDataset
+    from streetlib.train.data import TrainItems
+
+    tiles = TileDataset(data, "train", augment=False, cache=False)
+    encoding = Encoding(landuse="onehot", unmapped_below=0.3)
+    base = tiny_profile(data, tmp_path, encoding=encoding)
+    kept = TrainItems(tiles, base, 5.0, augment=True)
+    erased = TrainItems(tiles, dataclasses.replace(base, loader=Loader(landuse_dropout=1.0)), 5.0, augment=True)
+    never = TrainItems(tiles, dataclasses.replace(base, loader=Loader(landuse_dropout=0.0)), 5.0, augment=True)
+    landuse = slice(-N_LANDUSE_CODES, None)
+    for index in range(len(tiles)):
+        a, b, c = kept[index, 3], erased[index, 3], never[index, 3]
+        assert torch.equal(a["condition"], c["condition"])  # 0 changes no batch
+        assert torch.equal(a["target"], b["target"]) and torch.equal(a["condition"][:-N_LANDUSE_CODES], b["condition"][:-N_LANDUSE_CODES])
+        bands = b["condition"][landuse]
+        still = [k for k in range(N_LANDUSE_CODES) if bands[k].any()]
+        assert set(still) <= {WATER, PARKLAND}  # residential, commercial ... are gone: unknown land
+        assert a["condition"][landuse][1].any()  # the fixture's tiles are residential where people live
+
+
+def test_landuse_dropout_needs_unknown_land(data, tmp_path):
+    from streetlib.profile import Loader
+
+    with pytest.raises(StreetlibError, match="unmapped_below"):
+        tiny_profile(data, tmp_path, loader=Loader(landuse_dropout=0.5))
+    with pytest.raises(StreetlibError, match="landuse_dropout must be in"):
+        tiny_profile(data, tmp_path, loader=Loader(landuse_dropout=1.5))

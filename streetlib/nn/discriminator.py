@@ -81,7 +81,7 @@ class Discriminator(nn.Module):
         for _ in range(options.head_blocks):
             head += [ConvNormAct(in_channels, w[-1], 3, norm=block_norm, negative_slope=LEAK), nn.Dropout(options.dropout)]
             in_channels = w[-1]
-        head.append(nn.Conv2d(in_channels, 1, 3, padding=1))
+        head.append(nn.Conv2d(in_channels, 1, 3, padding=1, padding_mode=options.head_padding))
         self.head = nn.Sequential(*head)
         if options.norm == "spectral":
             for module in self.modules():

@@ -18,6 +18,7 @@ import torch
 
 from streetlib.encoding import encode_conditions, streets_to_target
 from streetlib.errors import StreetlibError
+from streetlib.legend import OTHER, PARKLAND, WATER
 from streetlib.profile import Phase, Profile
 from streetlib.tileset import TileDataset, augment_array, load_manifest
 from streetlib.train.distributed import Process
@@ -52,11 +53,49 @@ class TrainItems(torch.utils.data.Dataset):
             rng = np.random.default_rng([self.profile.seed, epoch, index])
             k, flip = int(rng.integers(4)), bool(rng.integers(2))
             bands = {name: augment_array(a, k=k, flip=flip) for name, a in bands.items()}
+        dropout = self.profile.loader.landuse_dropout
+        if dropout > 0 and np.random.default_rng([self.profile.seed, epoch, index, 1]).random() < dropout:
+            bands["landuse"] = erase_landuse(bands["landuse"], bands["population"])
         condition = encode_conditions(
             bands["landuse"], bands["population"], bands["elevation"],
             encoding=self.profile.encoding, resolution_m=self.resolution_m,
         )
         return {"condition": condition, "target": streets_to_target(bands["streets"]), "index": index}
+
+
+#: share of a tile's pixels with anyone living on them below which :func:`erase_landuse` keeps its land use
+MIN_POPULATED_SHARE = 0.05
+
+
+def erase_landuse(landuse: np.ndarray, population: np.ndarray) -> np.ndarray:
+    """The land use of a tile as an extract without land-use polygons would give it.
+
+    Every class but water and parkland becomes "other" (code 0), which the one-hot encoding with
+    ``unmapped_below`` reads as unknown. Those two are kept because keeping streets off them is
+    what the model does well, and a designer's zoning map carries them. A tile where
+    fewer than :data:`MIN_POPULATED_SHARE` of the pixels have a population is returned as it is:
+    erased, it would say that unknown land with nobody on it holds streets, which the conditions
+    of open country say too.
+
+    Parameters
+    ----------
+    landuse : uint8 (H, W), land-use codes 0..9
+    population : float (H, W), persons per km²
+
+    Returns
+    -------
+    uint8 (H, W), a new array (the input is not changed)
+
+    >>> import numpy as np
+    >>> landuse = np.array([[1, 2], [8, 4]], dtype=np.uint8)
+    >>> erase_landuse(landuse, np.full((2, 2), 900.0)).tolist()
+    [[0, 0], [8, 4]]
+    >>> erase_landuse(landuse, np.zeros((2, 2))).tolist()
+    [[1, 2], [8, 4]]
+    """
+    if np.mean(population > 0) < MIN_POPULATED_SHARE:
+        return landuse.copy()
+    return np.where(np.isin(landuse, (WATER, PARKLAND)), landuse, OTHER).astype(landuse.dtype)
 
 
 class StepBatches(torch.utils.data.Sampler):
