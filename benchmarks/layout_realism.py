@@ -264,9 +264,10 @@ def main(argv=None) -> int:
     parser.add_argument("--region-figure", help="draw each model's uniform region into this PNG (and PDF)")
     parser.add_argument("--by-area", action="store_true",
                         help="also a table per area: its mapped land share, real junctions, each model's ratios")
-    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default="zeros",
-                        help="padding of the encoder's last conv (trained: zeros, the only conv of A and G that "
-                             "pads with zeros); reflect, a diagnostic, removes the frame F_s has at every border")
+    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default=None,
+                        help="override the padding of the encoder's last conv (default: as each checkpoint was "
+                             "trained); reflect on a model trained with zeros, a diagnostic, removes the frame F_s "
+                             "has at every border")
     parser.add_argument("--erase-landuse", action="store_true",
                         help="G sees every populated tile's land use erased but water and parkland (as "
                              "loader.landuse_dropout trains it): a mapped area seen as an unmapped city would be")
@@ -292,7 +293,8 @@ def main(argv=None) -> int:
     results = {"real": real}
     for checkpoint in args.checkpoint:
         synth = load_synthesizer(checkpoint)
-        synth.encoder.output_padding = args.encoder_output_padding
+        if args.encoder_output_padding:
+            synth.encoder.output_padding = args.encoder_output_padding
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,

@@ -32,8 +32,10 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--min-explained", type=float, default=0.95)
     parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default="zeros",
-                        help="padding of the encoder's last conv (trained: zeros); reflect is a diagnostic")
+    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default=None,
+                        help="override the padding of the encoder's last conv (default: as each checkpoint was "
+                             "trained); reflect on a model trained with zeros, a diagnostic, removes the frame F_s "
+                             "has at every border")
     args = parser.parse_args(argv)
 
     import torch
@@ -51,7 +53,8 @@ def main(argv=None) -> int:
     rows = []
     for path in args.checkpoints:
         synth = load_synthesizer(path)
-        synth.encoder.output_padding = args.encoder_output_padding
+        if args.encoder_output_padding:
+            synth.encoder.output_padding = args.encoder_output_padding
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
