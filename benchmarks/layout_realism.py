@@ -57,9 +57,9 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from condition_response import uniform_tile  # noqa: E402
 from sample_quality import disjoint_tiles  # noqa: E402
+from validate_checkpoints import add_encoder_padding_flag, load_as_asked  # noqa: E402
 
 from streetlib.legend import COMMERCIAL, RESIDENTIAL  # noqa: E402
-from streetlib.train.data import erase_landuse as erase_landuse_of  # noqa: E402
 
 #: a real tile counts as "of one land use" for the variety reference when this share of it is residential
 RESIDENTIAL_TILE_SHARE = 0.6
@@ -177,10 +177,11 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
     from tqdm.auto import tqdm
 
     from streetlib.quality import street_agreement
+    from streetlib.train.data import erase_landuse as erase
 
     rows, agreement = [], []
     for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
-        seen = dataclasses.replace(tile, landuse=erase_landuse_of(tile.landuse, tile.population)) if erase_landuse else tile
+        seen = dataclasses.replace(tile, landuse=erase(tile.landuse, tile.population)) if erase_landuse else tile
         rasters = synth.sample(seen, n=samples, dropout=dropout, seed=seed + i)
         rows += [dict(tile_row(r, tile), tile=i) for r in rasters]
         if samples >= 2:
@@ -264,10 +265,7 @@ def main(argv=None) -> int:
     parser.add_argument("--region-figure", help="draw each model's uniform region into this PNG (and PDF)")
     parser.add_argument("--by-area", action="store_true",
                         help="also a table per area: its mapped land share, real junctions, each model's ratios")
-    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default=None,
-                        help="override the padding of the encoder's last conv (default: as each checkpoint was "
-                             "trained); reflect on a model trained with zeros, a diagnostic, removes the frame F_s "
-                             "has at every border")
+    add_encoder_padding_flag(parser)
     parser.add_argument("--erase-landuse", action="store_true",
                         help="G sees every populated tile's land use erased but water and parkland (as "
                              "loader.landuse_dropout trains it): a mapped area seen as an unmapped city would be")
@@ -276,7 +274,6 @@ def main(argv=None) -> int:
 
     import torch
 
-    from streetlib.synthesize import load_synthesizer
     from streetlib.tileset import load_manifest, read_tile, tile_ids
 
     torch.set_num_threads(args.threads)
@@ -292,9 +289,7 @@ def main(argv=None) -> int:
     real["uniform_region_window_agreement"] = real["uniform_seed_agreement"]
     results = {"real": real}
     for checkpoint in args.checkpoint:
-        synth = load_synthesizer(checkpoint)
-        if args.encoder_output_padding:
-            synth.encoder.output_padding = args.encoder_output_padding
+        synth = load_as_asked(checkpoint, args.encoder_output_padding)
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,

@@ -23,6 +23,24 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
+def add_encoder_padding_flag(parser: argparse.ArgumentParser) -> None:
+    """``--encoder-output-padding``, for every benchmark that loads checkpoints (see :func:`load_as_asked`)."""
+    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default=None,
+                        help="override the padding of the encoder's last conv (default: as each checkpoint was "
+                             "trained); reflect on a model trained with zeros, a diagnostic, removes the frame F_s "
+                             "has at every border")
+
+
+def load_as_asked(checkpoint: str, encoder_output_padding: str | None):
+    """``load_synthesizer(checkpoint)``, its encoder's last padding overridden only when one is given."""
+    from streetlib.synthesize import load_synthesizer
+
+    synth = load_synthesizer(checkpoint)
+    if encoder_output_padding:
+        synth.encoder.output_padding = encoder_output_padding
+    return synth
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("checkpoints", nargs="+")
@@ -32,16 +50,12 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--min-explained", type=float, default=0.95)
     parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--encoder-output-padding", choices=("zeros", "reflect"), default=None,
-                        help="override the padding of the encoder's last conv (default: as each checkpoint was "
-                             "trained); reflect on a model trained with zeros, a diagnostic, removes the frame F_s "
-                             "has at every border")
+    add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
     import torch
 
     from streetlib.quality import raster_scores, validation_score
-    from streetlib.synthesize import load_synthesizer
     from streetlib.tileset import load_manifest, read_tile, tile_ids
 
     torch.set_num_threads(args.threads)
@@ -52,9 +66,7 @@ def main(argv=None) -> int:
     real = [raster_scores(t.streets, t, seed=args.seed + i) for i, t in enumerate(tiles)]
     rows = []
     for path in args.checkpoints:
-        synth = load_synthesizer(path)
-        if args.encoder_output_padding:
-            synth.encoder.output_padding = args.encoder_output_padding
+        synth = load_as_asked(path, args.encoder_output_padding)
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
