@@ -11,7 +11,9 @@ Usage::
 
 With ``--compare RUN ...`` (runs that started from one state, ``--run`` giving that state's own
 curve), a second figure draws each run's score and junctions per tile against the step
-(``--compare-out``).
+(``--compare-out``). A ``--compare`` entry may also be a ``validation.csv`` itself (a committed
+curve such as ``training/world_validation.csv``, the shipped lineage's), drawn under its file
+name or under ``--compare-names``.
 """
 
 from __future__ import annotations
@@ -36,10 +38,14 @@ def main(argv=None) -> int:
     parser.add_argument("--title", help="figure title (default: RUN: validation areas)")
     parser.add_argument("--compare", nargs="+", default=[], help="runs that continued from --run's --chosen step")
     parser.add_argument("--compare-out", help="figure of the compared runs (PNG + PDF)")
+    parser.add_argument("--compare-names", nargs="+", help="legend names of the --compare entries (default: run names)")
+    parser.add_argument("--compare-title", help="title of the comparison (default: continued from RUN)")
     parser.add_argument("--real-junctions", type=float, help="the real junctions per tile, drawn in the comparison")
     args = parser.parse_args(argv)
     if bool(args.compare) != bool(args.compare_out):
         parser.error("--compare and --compare-out go together: the runs to compare and the figure to draw them in")
+    if args.compare_names and len(args.compare_names) != len(args.compare):
+        parser.error(f"--compare-names needs one name per --compare entry ({len(args.compare)})")
 
     from streetlib.plot import plot_learning_curve, save_figure
     from streetlib.train import read_losses
@@ -56,9 +62,11 @@ def main(argv=None) -> int:
         if args.chosen is not None and (validation["step"] == args.chosen).any():
             row = validation[validation["step"] == args.chosen].iloc[0]
             start = (args.chosen, float(row["score"]), float(row["synthesized_mean_intersection_count"]))
-        curves = {Path(run).name: read_losses(Path(run) / "cgan" / "validation.csv") for run in args.compare}
+        names = args.compare_names or [Path(run).stem if run.endswith(".csv") else Path(run).name for run in args.compare]
+        curves = {name: read_losses(Path(run) if run.endswith(".csv") else Path(run) / "cgan" / "validation.csv")
+                  for name, run in zip(names, args.compare, strict=True)}
         save_figure(plot_validation_curves(curves, start=start, real_junctions=args.real_junctions,
-                                           title=f"continued from {args.run}"), args.compare_out)
+                                           title=args.compare_title or f"continued from {args.run}"), args.compare_out)
     best = int(validation["score"].idxmin())
     picks = sorted(set(range(0, len(validation), args.every)) | {best, len(validation) - 1})
     print("| step | hours | score | KS | " + " | ".join(f"W1/σ {LABELS[m]}" for m in METRICS)

@@ -6,7 +6,7 @@ encoder of A and G synthesize street images with dropout kept active, rate
 structure (the residual blocks, high-level features) or the texture (the
 upsampling blocks, low-level features) varies. Ours samples by default at the
 rate G was trained with (``dropout=None``; docs/design.md, "Sampling dropout"):
-a G trained at 0.2 keeps about two thirds of its street pixels at the
+a G trained at 0.2 keeps about three fifths of its street pixels at the
 paper's 0.95 (:data:`PAPER_DROPOUT`; benchmarks/RESULTS.md, "Sample quality").
 
 Here only dropout is stochastic: BatchNorm stays in eval mode (running
