@@ -49,6 +49,7 @@ def main(argv=None) -> int:
     parser.add_argument("--tiles", type=int, default=160)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--min-explained", type=float, default=0.95)
+    parser.add_argument("--dropout", type=float, default=None, help="sampling rate (default: the rate G was trained with)")
     parser.add_argument("--threads", type=int, default=1)
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
@@ -67,7 +68,7 @@ def main(argv=None) -> int:
     rows = []
     for path in args.checkpoints:
         synth = load_as_asked(path, args.encoder_output_padding)
-        s = validation_score(synth, tiles, seed=args.seed, real_rows=real)
+        s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
     print("| checkpoint | step | score | KS | explained share | junctions per tile | largest piece | dead ends / real |"
