@@ -27,7 +27,9 @@ shipped model's card):
   often drawn up to the street, so real streets lie on such edges more often than chance; a G
   that draws only along them draws no street inside a zone.
 
-Samples use the rate G was trained with (``--dropout`` to change it) and seeds ``--seed`` + i.
+Samples use the rate G was trained with (``--dropout`` to change it) in every block that has
+dropout (``--dropout-where structure`` or ``texture``: the residual or the upsampling blocks alone)
+and seeds ``--seed`` + i.
 ``--erase-landuse`` shows G each populated tile with its land use erased but water and parkland
 (:func:`streetlib.train.data.erase_landuse`), the way an unmapped city with a census looks to the
 model, and scores what it draws against the real tile: how a model fares where land use is unknown,
@@ -169,7 +171,7 @@ def window_agreement(raster: np.ndarray, window_px: int) -> float:
 
 
 def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, region_px: int = 0,
-             erase_landuse: bool = False) -> dict[str, float]:
+             erase_landuse: bool = False, where: str = "all") -> dict[str, float]:
     """One model on the tiles (and on uniform tiles): the summary, agreement and uniform-tile numbers.
 
     ``erase_landuse``: G sees each tile's land use erased as training's ``loader.landuse_dropout``
@@ -182,7 +184,7 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
     rows, agreement = [], []
     for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
         seen = dataclasses.replace(tile, landuse=erase(tile.landuse, tile.population)) if erase_landuse else tile
-        rasters = synth.sample(seen, n=samples, dropout=dropout, seed=seed + i)
+        rasters = synth.sample(seen, n=samples, dropout=dropout, where=where, seed=seed + i)
         rows += [dict(tile_row(r, tile), tile=i) for r in rasters]
         if samples >= 2:
             agreement.append(street_agreement(rasters[0], rasters[1]))
@@ -192,7 +194,7 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
     out["sample_agreement"] = float(np.nanmean(agreement)) if agreement else math.nan
 
     def share(code, density, n=8, start=seed):
-        rasters = synth.sample(uniform_tile(size, code, density, 0.0), n=n, dropout=dropout, seed=start)
+        rasters = synth.sample(uniform_tile(size, code, density, 0.0), n=n, dropout=dropout, where=where, seed=start)
         return rasters, float((rasters > 127).mean())
 
     uniform, _ = share(RESIDENTIAL, UNIFORM_DENSITY, n=4)
@@ -258,6 +260,8 @@ def main(argv=None) -> int:
     parser.add_argument("--tiles", type=int, default=120, help="tiles spread evenly over the split's disjoint tiles")
     parser.add_argument("--samples", type=int, default=2)
     parser.add_argument("--dropout", type=float, default=None, help="default: the rate G was trained with")
+    parser.add_argument("--dropout-where", choices=("all", "structure", "texture"), default="all",
+                        help="the blocks sampled with dropout: all, the residual (structure) or the upsampling (texture)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--region-km", type=float, default=5.12,
@@ -271,6 +275,8 @@ def main(argv=None) -> int:
                              "loader.landuse_dropout trains it): a mapped area seen as an unmapped city would be")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args(argv)
+    if args.dropout_where != "all" and args.region_km > 0:
+        parser.error("--dropout-where scores tiles only: add --region-km 0 (regions are sampled with dropout everywhere)")
 
     import torch
 
@@ -293,7 +299,7 @@ def main(argv=None) -> int:
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,
-                                       region_px=region_px, erase_landuse=args.erase_landuse)
+                                       region_px=region_px, erase_landuse=args.erase_landuse, where=args.dropout_where)
     regions = {name: r.pop("uniform_region") for name, r in results.items() if "uniform_region" in r}
     rows = {name: r.pop("rows") for name, r in results.items() if "rows" in r}
     if args.region_figure and regions:
