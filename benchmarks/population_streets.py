@@ -39,9 +39,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from streetlib.legend import RESIDENTIAL  # noqa: E402
+from streetlib.quality import STREET_THRESHOLD  # noqa: E402
 
 #: bin edges, persons/km²
 DENSITY_EDGES = (0.0, 500.0, 2000.0, 5000.0, np.inf)
+N_BINS = len(DENSITY_EDGES) - 1
 
 
 def bin_labels() -> list[str]:
@@ -53,7 +55,7 @@ def bin_labels() -> list[str]:
 def residential_street_counts(streets: np.ndarray, landuse: np.ndarray, population: np.ndarray) -> np.ndarray:
     """Per density bin: (residential pixels, street pixels among them), shape (bins, 2), int64.
 
-    ``streets``: uint8 (H, W), street where > 127; ``landuse``: uint8 codes; ``population``:
+    ``streets``: uint8 (H, W), street where > ``STREET_THRESHOLD``; ``landuse``: uint8 codes; ``population``:
     float32 persons/km² on the same grid.
 
     >>> streets = np.array([[255, 0], [0, 0]], np.uint8)
@@ -63,10 +65,14 @@ def residential_street_counts(streets: np.ndarray, landuse: np.ndarray, populati
     """
     residential = landuse == RESIDENTIAL
     which = np.digitize(population[residential], DENSITY_EDGES[1:-1])
-    n_bins = len(DENSITY_EDGES) - 1
-    pixels = np.bincount(which, minlength=n_bins)
-    street = np.bincount(which, weights=(streets[residential] > 127), minlength=n_bins).astype(np.int64)
+    pixels = np.bincount(which, minlength=N_BINS)
+    street = np.bincount(which, weights=streets[residential] > STREET_THRESHOLD, minlength=N_BINS)
     return np.stack([pixels, street], axis=1).astype(np.int64)
+
+
+def _per_area() -> defaultdict[str, np.ndarray]:
+    """Counts of :func:`residential_street_counts` summed per area, zero where an area has none yet."""
+    return defaultdict(lambda: np.zeros((N_BINS, 2), np.int64))
 
 
 def shares(counts: np.ndarray) -> np.ndarray:
@@ -101,27 +107,30 @@ def main(argv=None) -> int:
     import torch
     from tqdm.auto import tqdm
 
+    from streetlib.notebook import spread
     from streetlib.synthesize import load_synthesizer
     from streetlib.tileset import load_manifest, read_tile, tile_ids
 
     torch.set_num_threads(args.threads)
     manifest = load_manifest(args.data)
     area_of = {t["id"]: t["area"] for t in manifest["tiles"]}
-    ids = tile_ids(manifest, args.split)
-    picks = np.unique(np.linspace(0, len(ids) - 1, min(args.tiles, len(ids))).round().astype(int))
-    tiles = [read_tile(args.data, ids[int(i)], manifest) for i in tqdm(picks, desc="reading", unit="tile", leave=False)]
-    tiles = [t for t in tiles if (t.landuse == RESIDENTIAL).any()]
-    n_bins = len(DENSITY_EDGES) - 1
-    counts: dict[str, dict[str, np.ndarray]] = {"real": defaultdict(lambda: np.zeros((n_bins, 2), np.int64))}
-    for tile in tiles:
+    counts: dict[str, defaultdict[str, np.ndarray]] = {"real": _per_area()}
+    tiles, n_tiles = [], 0  # tiles kept only when a model samples them: the training split is ~2 GB of bands
+    for tile_id in tqdm(spread(tile_ids(manifest, args.split), args.tiles), desc="reading", unit="tile", leave=False):
+        tile = read_tile(args.data, tile_id, manifest)
+        if not (tile.landuse == RESIDENTIAL).any():
+            continue
+        n_tiles += 1
         counts["real"][area_of[tile.id]] += residential_street_counts(tile.streets, tile.landuse, tile.population)
+        if args.checkpoint:
+            tiles.append(tile)
     names = []
     for checkpoint in args.checkpoint:
         synth = load_synthesizer(checkpoint)
         for scale in [1.0, *args.population_scale]:
             name = checkpoint if scale == 1.0 else f"{checkpoint}, population x {scale:g}"
             names.append(name)
-            by_area = counts[name] = defaultdict(lambda: np.zeros((n_bins, 2), np.int64))
+            by_area = counts[name] = _per_area()
             for i, tile in enumerate(tqdm(tiles, desc=Path(name).name, unit="tile", leave=False)):
                 seen = dataclasses.replace(tile, population=tile.population * np.float32(scale))
                 for raster in synth.sample(seen, n=args.samples, seed=i):
@@ -129,17 +138,17 @@ def main(argv=None) -> int:
 
     labels = bin_labels()
     pooled_px = sum(counts["real"].values())[:, 0]
-    print(f"{len(tiles)} {args.split} tiles with residential land ({args.data}, {len(counts['real'])} areas)\n")
+    print(f"{n_tiles} {args.split} tiles with residential land ({args.data}, {len(counts['real'])} areas)\n")
     print("| streets | " + " | ".join(f"{b} /km² ({px:,} px)" for b, px in zip(labels, pooled_px))
           + " | dense / sparse, pooled | dense / sparse, median over areas |")
-    print("| --- |" + " ---: |" * (n_bins + 2))
+    print("| --- |" + " ---: |" * (N_BINS + 2))
     for name, by_area in counts.items():
         pooled, median, n_areas = dense_over_sparse(by_area, args.min_px)
         row = " | ".join(f"{s:.3f}" for s in shares(sum(by_area.values())))
         print(f"| {name} | {row} | {pooled:.2f} | {median:.2f} ({n_areas} areas) |")
     if args.by_area:
         print("\n| area | streets | " + " | ".join(labels) + " |")
-        print("| --- | --- |" + " ---: |" * n_bins)
+        print("| --- | --- |" + " ---: |" * N_BINS)
         for area, c in sorted(counts["real"].items()):
             print(f"| {area} | real | " + " | ".join(f"{s:.3f} ({px:,} px)" for s, px in zip(shares(c), c[:, 0])) + " |")
             for name in names:
