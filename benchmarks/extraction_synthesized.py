@@ -49,7 +49,7 @@ METHODS = {
 
 def held_out_tiles(model: str, data: str | None, max_tiles: int):
     from streetlib.models import load_test_tiles
-    from streetlib.tileset import load_manifest, read_tile, tile_ids
+    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
 
     if data is None:
         return load_test_tiles(model if model in ("world",) else "world")
@@ -57,8 +57,7 @@ def held_out_tiles(model: str, data: str | None, max_tiles: int):
 
     manifest = load_manifest(data)
     ids = disjoint_tiles(manifest, tile_ids(manifest, "test"))
-    ids = [ids[i] for i in np.unique(np.linspace(0, len(ids) - 1, min(max_tiles, len(ids))).round().astype(int))]
-    return [read_tile(data, i, manifest) for i in ids]
+    return [read_tile(data, i, manifest) for i in spread(ids, max_tiles)]
 
 
 def main(argv=None) -> int:

@@ -37,7 +37,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 from layout_realism import EDGE_REACH_M, land_use_edges  # noqa: E402
 
 from streetlib.legend import LAND_USE, OTHER, WATER  # noqa: E402
-from streetlib.tileset import TileDataset, load_manifest  # noqa: E402
+from streetlib.tileset import TileDataset, load_manifest, spread  # noqa: E402
 
 
 def closed_landuse(codes: np.ndarray, radius_px: int) -> np.ndarray:
@@ -91,7 +91,7 @@ def main(argv=None) -> int:
         variants[f"closed, radius {r} px ({2 * r * resolution_m:.0f} m gaps)"] = partial(closed_landuse, radius_px=r)
     for m in args.cells_m:
         variants[f"majority per {m:.0f} m cell"] = partial(cell_majority, cell_px=int(round(m / resolution_m)))
-    picks = np.unique(np.linspace(0, len(tiles) - 1, min(args.tiles, len(tiles))).round().astype(int))
+    picks = spread(range(len(tiles)), args.tiles)
     # per (variant, area): street px near an edge, street px, px near an edge, px, "other" px, "other" px changed
     sums = defaultdict(lambda: np.zeros(6))
     areas = set()

@@ -280,13 +280,13 @@ def main(argv=None) -> int:
 
     import torch
 
-    from streetlib.tileset import load_manifest, read_tile, tile_ids
+    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
 
     torch.set_num_threads(args.threads)
     manifest = load_manifest(args.data)
     ids = disjoint_tiles(manifest, tile_ids(manifest, args.split))
-    picks = np.unique(np.linspace(0, len(ids) - 1, min(args.tiles, len(ids))).round().astype(int))
-    tiles = [read_tile(args.data, ids[int(i)], manifest) for i in picks]
+    ids = spread(ids, args.tiles)
+    tiles = [read_tile(args.data, i, manifest) for i in ids]
     real_rows = [tile_row(t.streets, t) for t in tiles]
     real = summary(real_rows)
     residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
@@ -324,7 +324,7 @@ def main(argv=None) -> int:
     print(f"\nreal per tile: {real['junctions']:.1f} junctions, {real['length_m']:.0f} m, {real['city_blocks']:.2f} city "
           f"blocks, {real['residential_km_per_km2']:.1f} km/km² on residential land")
     if args.by_area:
-        print_by_area(manifest, [ids[int(i)] for i in picks], real_rows, rows)
+        print_by_area(manifest, ids, real_rows, rows)
     if args.json:
         from streetlib.atomic import write_json_atomic
 

@@ -107,9 +107,8 @@ def main(argv=None) -> int:
     import torch
     from tqdm.auto import tqdm
 
-    from streetlib.notebook import spread
     from streetlib.synthesize import load_synthesizer
-    from streetlib.tileset import load_manifest, read_tile, tile_ids
+    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
 
     torch.set_num_threads(args.threads)
     manifest = load_manifest(args.data)

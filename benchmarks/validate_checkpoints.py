@@ -17,8 +17,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
@@ -57,13 +55,12 @@ def main(argv=None) -> int:
     import torch
 
     from streetlib.quality import raster_scores, validation_score
-    from streetlib.tileset import load_manifest, read_tile, tile_ids
+    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
 
     torch.set_num_threads(args.threads)
     manifest = load_manifest(args.data)
     ids = tile_ids(manifest, args.split)
-    picks = np.unique(np.linspace(0, len(ids) - 1, min(args.tiles, len(ids))).round().astype(int))
-    tiles = [read_tile(args.data, ids[int(i)], manifest) for i in picks]
+    tiles = [read_tile(args.data, i, manifest) for i in spread(ids, args.tiles)]
     real = [raster_scores(t.streets, t, seed=args.seed + i) for i, t in enumerate(tiles)]
     rows = []
     for path in args.checkpoints:

@@ -157,19 +157,40 @@ def slope(elevation: torch.Tensor, resolution_m: float) -> torch.Tensor:
     return torch.sqrt(dz_dx * dz_dx + dz_dy * dz_dy)
 
 
-def streets_to_target(streets: Any) -> torch.Tensor:
+def streets_to_target(streets: Any, *, reach_px: float = 0.0) -> torch.Tensor:
     """Street raster -> network target.
 
     Parameters
     ----------
     streets : uint8 (..., H, W), 255 street / 0 background
+    reach_px : with ``reach_px`` > 0 the background is soft: ``-min(d / reach_px, 1)`` at a
+        distance of ``d`` px from the nearest street pixel (Euclidean), so a stroke drawn one pixel
+        off costs G less than one drawn far off, and D cannot tell G's grey levels from a binary
+        target's. Street pixels stay 1 and all background is below 0, so the raster
+        :func:`target_to_streets` makes of it, thresholded at 127 (``quality.STREET_THRESHOLD``),
+        is the street raster again.
 
     Returns
     -------
-    float32 (..., 1, H, W) in [-1, 1]: 1 street, -1 background.
+    float32 (..., 1, H, W) in [-1, 1]: 1 street, -1 background (or the soft background).
+
+    >>> streets = np.zeros((1, 5), dtype=np.uint8); streets[0, 0] = 255
+    >>> streets_to_target(streets, reach_px=2.0).squeeze().tolist()
+    [1.0, -0.5, -1.0, -1.0, -1.0]
+    >>> target_to_streets(streets_to_target(streets, reach_px=2.0)).squeeze().tolist()
+    [255, 64, 0, 0, 0]
     """
     x = _as_tensor(streets).to(torch.float32)
-    return (x / 127.5 - 1.0).unsqueeze(-3)
+    binary = x / 127.5 - 1.0
+    if reach_px > 0:
+        from scipy.ndimage import distance_transform_edt
+
+        street = x.numpy() > 127
+        distance = np.stack([distance_transform_edt(~s) if s.any() else np.full(s.shape, np.inf)
+                             for s in street.reshape(-1, *street.shape[-2:])]).reshape(street.shape)
+        soft = torch.from_numpy(-np.minimum(distance / reach_px, 1.0).astype(np.float32))
+        binary = torch.where(torch.from_numpy(street), binary, soft)
+    return binary.unsqueeze(-3)
 
 
 def target_to_streets(x: torch.Tensor) -> np.ndarray:

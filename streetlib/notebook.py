@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from streetlib.atomic import atomic_path, write_text_atomic
+from streetlib.tileset import spread  # noqa: F401  (the notebooks pick tiles and files with it)
 
 __all__ = [
     "KERNEL",
@@ -116,20 +117,6 @@ def _display_png(data: bytes) -> None:
         return
     if get_ipython() is not None:
         display(Image(data=data, format="png"))
-
-
-# --------------------------------------------------------------------------- figures the notebooks draw
-# (kept here rather than in plot.py while others edit plot.py in the same checkout)
-
-
-def spread(items: Sequence[Any], n: int) -> list[Any]:
-    """Up to ``n`` items spread evenly over ``items`` (first and last included)."""
-    import numpy as np
-
-    if n <= 0 or not items:
-        return []
-    picks = np.linspace(0, len(items) - 1, num=min(n, len(items))).round().astype(int)
-    return [items[i] for i in dict.fromkeys(picks.tolist())]
 
 
 # --------------------------------------------------------------------------- pairs

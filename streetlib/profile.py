@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 from typing import Any, Literal
 
@@ -225,6 +226,9 @@ class Loader:
     # living on them, so that G learns unknown land's streets from the population instead of from the outlines
     # (streetlib.train.data.erase_landuse); 0 = off
     landuse_dropout: float = 0.0
+    # training targets with a soft background, -min(d / reach, 1) at d px from the nearest street
+    # pixel, in place of the binary -1 (streetlib.encoding.streets_to_target); 0 = binary, the paper
+    target_reach_px: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -279,6 +283,9 @@ class Profile:
 
         if not 0.0 <= self.loader.landuse_dropout <= 1.0:
             raise StreetlibError(f"{where}: loader.landuse_dropout must be in [0, 1], got {self.loader.landuse_dropout}")
+        if not (self.loader.target_reach_px >= 0 and math.isfinite(self.loader.target_reach_px)):
+            raise StreetlibError(f"{where}: loader.target_reach_px must be a distance >= 0 in pixels (0 = binary "
+                                 f"targets), got {self.loader.target_reach_px}")
         if self.loader.landuse_dropout > 0 and self.encoding.unmapped_below <= 0:
             raise StreetlibError(f"{where}: loader.landuse_dropout needs encoding.unmapped_below > 0 (erased land use "
                                  "must read as unknown, not as open land)")

@@ -52,6 +52,23 @@ class TileArrays:
     crs: str
 
 
+def spread(items: Sequence[Any], n: int) -> list[Any]:
+    """Up to ``n`` items spread evenly over ``items``, first and last included, in their order.
+
+    How every benchmark, notebook and validation set picks its tiles, so that ``--tiles n`` means
+    the same tiles everywhere.
+
+    >>> spread(["a", "b", "c", "d", "e"], 3)
+    ['a', 'c', 'e']
+    >>> spread(range(3), 10)
+    [0, 1, 2]
+    """
+    if n <= 0 or not items:
+        return []
+    picks = np.linspace(0, len(items) - 1, num=min(n, len(items))).round().astype(int)
+    return [items[i] for i in dict.fromkeys(picks.tolist())]
+
+
 def is_pack(root: str | Path) -> bool:
     """Whether ``root`` names a packed dataset (a file ending in ``.npz``) rather than a directory."""
     return str(root).endswith(PACK_SUFFIX)

@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from synthesis_fixtures import make_dataset, tiny_profile
@@ -573,6 +574,29 @@ def test_landuse_dropout_erases_the_land_use_of_populated_tiles_only(data, tmp_p
         still = [k for k in range(N_LANDUSE_CODES) if bands[k].any()]
         assert set(still) <= {WATER, PARKLAND}  # residential, commercial ... are gone: unknown land
         assert a["condition"][landuse][1].any()  # the fixture's tiles are residential where people live
+
+
+def test_soft_targets_keep_the_streets_and_soften_only_the_background(data, tmp_path):
+    from streetlib.encoding import target_to_streets
+    from streetlib.profile import Loader
+    from streetlib.quality import STREET_THRESHOLD
+    from streetlib.tileset import TileDataset
+    from streetlib.train.data import TrainItems
+
+    tiles = TileDataset(data, "train", augment=False, cache=False)
+    base = tiny_profile(data, tmp_path)
+    binary = TrainItems(tiles, base, 5.0, augment=True)
+    soft = TrainItems(tiles, dataclasses.replace(base, loader=Loader(target_reach_px=2.0)), 5.0, augment=True)
+    for index in range(len(tiles)):
+        a, b = binary[index, 2]["target"], soft[index, 2]["target"]
+        street = a > 0
+        assert street.any() and torch.equal(b[street], a[street])  # the streets are the same pixels, at 1
+        background = b[~street]
+        assert background.max() < 0 and background.min() == -1  # soft next to a street, -1 from 2 px on
+        assert (background > -1).any()
+        assert np.array_equal(target_to_streets(b) > STREET_THRESHOLD, target_to_streets(a) > STREET_THRESHOLD)
+    with pytest.raises(StreetlibError, match="target_reach_px"):
+        tiny_profile(data, tmp_path, loader=Loader(target_reach_px=-1.0))
 
 
 def test_landuse_dropout_needs_unknown_land(data, tmp_path):

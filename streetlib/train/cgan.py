@@ -439,8 +439,9 @@ def cgan_step(
     if l1_weight > 0:
         loss_g = loss_g + l1_weight * l1
     out = {}
+    street = (real > 0).float()  # the street mask, whatever the soft profile of the background
     if cldice_weight > 0:
-        topology = cldice_loss((fake.float() + 1) / 2, (real + 1) / 2)
+        topology = cldice_loss((fake.float() + 1) / 2, street)
         loss_g = loss_g + cldice_weight * topology
         out["cldice"] = topology.detach()
     if feature_matching_weight > 0:
@@ -471,12 +472,14 @@ def cgan_step(
 @torch.no_grad()
 def sample_rasters(encoder: nn.Module, generator: Generator, conditions: torch.Tensor, rate: float, *, seed: int,
                    device: torch.device, fmt=torch.contiguous_format) -> tuple[np.ndarray, np.ndarray]:
-    """G's rasters for encoded conditions (B, C, S, S) without dropout and with dropout ``rate`` in all its
-    dropout blocks (masks seeded by ``seed``): two uint8 arrays (B, S, S), for the training sample grids."""
+    """G's rasters for encoded conditions (B, C, S, S) without dropout (seeded by ``seed``) and with
+    dropout ``rate`` in all its dropout blocks (seeded by ``seed + 1``): two uint8 arrays (B, S, S), for
+    the training sample grids."""
     features = encoder(conditions.to(device).contiguous(memory_format=fmt))
-    # seeded even without dropout: a latent code is drawn too, and never from the RNG training draws from
+    # seeded even without dropout: a latent code is drawn too, and never from the RNG training draws from;
+    # another seed for the second column, so a latent G's two columns show two codes, not one
     with generator.sampling(0.0, "none", torch.Generator(device=device).manual_seed(seed)):
         plain = target_to_streets(generator(features).float())
-    with generator.sampling(rate, "all", torch.Generator(device=device).manual_seed(seed)):
+    with generator.sampling(rate, "all", torch.Generator(device=device).manual_seed(seed + 1)):
         dropped = target_to_streets(generator(features).float())
     return plain, dropped

@@ -20,7 +20,7 @@ from streetlib.encoding import encode_conditions, streets_to_target
 from streetlib.errors import StreetlibError
 from streetlib.legend import OTHER, PARKLAND, WATER
 from streetlib.profile import Phase, Profile
-from streetlib.tileset import TileDataset, augment_array, load_manifest
+from streetlib.tileset import TileDataset, augment_array, load_manifest, spread
 from streetlib.train.distributed import Process
 
 
@@ -60,7 +60,8 @@ class TrainItems(torch.utils.data.Dataset):
             bands["landuse"], bands["population"], bands["elevation"],
             encoding=self.profile.encoding, resolution_m=self.resolution_m,
         )
-        return {"condition": condition, "target": streets_to_target(bands["streets"]), "index": index}
+        target = streets_to_target(bands["streets"], reach_px=self.profile.loader.target_reach_px)
+        return {"condition": condition, "target": target, "index": index}
 
 
 #: share of a tile's pixels with anyone living on them below which :func:`erase_landuse` keeps its land use
@@ -174,8 +175,7 @@ def heldout_batch(profile: Profile, data: Path, split: str, n: int | None = None
     """Encoded tiles of a split (n spread evenly, or all): conditions, targets, raw land use, ids."""
     manifest = load_manifest(data)
     tiles = TileDataset(data, split, augment=False, cache=False)
-    picks = range(len(tiles)) if n is None else sorted(set(np.linspace(0, len(tiles) - 1, min(n, len(tiles))).round().astype(int)))
-    items = [tiles[int(i)] for i in picks]
+    items = [tiles[i] for i in (range(len(tiles)) if n is None else spread(range(len(tiles)), n))]
     cond = torch.stack([
         encode_conditions(i["landuse"], i["population"], i["elevation"], encoding=profile.encoding,
                           resolution_m=manifest["resolution_m"])
