@@ -8,8 +8,8 @@
 set -euo pipefail
 PACK=${PACK:-build/world_model.npz}
 WHEELS=${WHEELS:-build/wheels}
-PROFILE=${PROFILE:-benchmarks/profiles/layout_msd_z.yaml}
-INIT=${INIT:-training/world_resume.pt}
+PROFILE=${PROFILE:-benchmarks/profiles/scratch_structure_seed2.yaml}  # the run still carried over sessions
+INIT=${INIT:-training/scratch_structure_seed2_resume.pt}
 RUN=${RUN:-runs/gpu}
 MINUTES=${MINUTES:-8}
 DEVICE=${DEVICE:-cuda}
