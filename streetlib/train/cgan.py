@@ -439,8 +439,8 @@ def cgan_step(
     if l1_weight > 0:
         loss_g = loss_g + l1_weight * l1
     out = {}
-    street = (real > 0).float()  # the street mask, whatever the soft profile of the background
     if cldice_weight > 0:
+        street = (real > 0).float()  # the street mask, whatever the soft profile of the background
         topology = cldice_loss((fake.float() + 1) / 2, street)
         loss_g = loss_g + cldice_weight * topology
         out["cldice"] = topology.detach()
