@@ -17,6 +17,8 @@ Usage::
     .venv/bin/streetlib data pack data/world_model --out build/world_model.npz
     python benchmarks/gpu_train.py --pack build/world_model.npz --profile benchmarks/profiles/layout_msd_z.yaml \\
         --init-from training/world_resume.pt --run runs/gpu --minutes 8 --device cuda
+
+or from step 0 with ``--autoencoder training/scratch_structure_resume.pt`` in place of ``--init-from``.
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ def main(argv=None) -> int:
     parser.add_argument("--profile", required=True, help="cGAN profile YAML")
     parser.add_argument("--run", required=True, help="run directory")
     parser.add_argument("--init-from", help="cGAN checkpoint to start from (streetlib train cgan --init-from)")
+    parser.add_argument("--autoencoder", help="or from step 0 on this checkpoint's encoder (an autoencoder's, or a "
+                        "cGAN state's: streetlib train cgan --autoencoder)")
     parser.add_argument("--resume", action="store_true", help="continue RUN/cgan/last.pt instead")
     parser.add_argument("--minutes", type=float, default=None, help="stop (with a checkpoint) after this wall time")
     parser.add_argument("--steps", type=int, default=None, help="total steps (default: the profile's)")
@@ -75,7 +79,7 @@ def main(argv=None) -> int:
     first_step = _start_step(args)
     try:
         result = train_cgan(profile, data=args.pack, run=args.run, device=args.device, resume=args.resume,
-                            steps=args.steps, init_from=args.init_from, progress=False)
+                            steps=args.steps, init_from=args.init_from, autoencoder=args.autoencoder, progress=False)
         step = result.step
     except KeyboardInterrupt:  # the wall-time limit: last.pt holds the step it stopped at
         from streetlib.train import load_checkpoint

@@ -8,8 +8,11 @@
 set -euo pipefail
 PACK=${PACK:-build/world_model.npz}
 WHEELS=${WHEELS:-build/wheels}
-PROFILE=${PROFILE:-benchmarks/profiles/scratch_structure_seed2.yaml}  # the run still carried over sessions
-INIT=${INIT:-training/scratch_structure_seed2_resume.pt}
+# by default the structure recipe's third seed, from its state; INIT= trains PROFILE from step 0
+# on AUTOENCODER's encoder instead
+PROFILE=${PROFILE:-benchmarks/profiles/scratch_structure_seed3.yaml}
+INIT=${INIT-training/scratch_structure_seed3_resume.pt}
+AUTOENCODER=${AUTOENCODER-training/scratch_structure_resume.pt}
 RUN=${RUN:-runs/gpu}
 MINUTES=${MINUTES:-8}
 DEVICE=${DEVICE:-cuda}
@@ -30,8 +33,8 @@ case "${1:-}" in
     PYTHON=${PYTHON:-python3}
     "$PYTHON" -c "import tqdm, yaml" 2>/dev/null || \
       "$PYTHON" -m pip install --quiet --no-index --find-links "$WHEELS" tqdm PyYAML
-    PYTHONPATH=. "$PYTHON" benchmarks/gpu_train.py --pack "$PACK" --profile "$PROFILE" --init-from "$INIT" \
-      --run "$RUN" --minutes "$MINUTES" --device "$DEVICE" ${STEPS:+--steps "$STEPS"} ${BATCH:+--batch-size "$BATCH"}
+    PYTHONPATH=. "$PYTHON" benchmarks/gpu_train.py --pack "$PACK" --profile "$PROFILE" \
+      ${INIT:+--init-from "$INIT"} ${AUTOENCODER:+--autoencoder "$AUTOENCODER"} --run "$RUN" --minutes "$MINUTES" --device "$DEVICE" ${STEPS:+--steps "$STEPS"} ${BATCH:+--batch-size "$BATCH"}
     if [ -n "${OUT:-}" ]; then  # what comes back from the device: the last checkpoint, its losses, the timing
       mkdir -p "$OUT/run" && cp "$RUN/cgan/last.pt" "$RUN/cgan/gpu_run.json" "$RUN/cgan/losses.csv" "$OUT/run/"
     fi

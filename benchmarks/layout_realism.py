@@ -8,8 +8,10 @@ shipped model's card):
 - junctions (intersections), street length and city blocks (faces of at least 0.4 ha,
   :data:`streetlib.metrics.CITY_BLOCK_AREA_M2`) per tile, each as a ratio of the real tiles' mean;
 - street density on residential land (km per km², pooled over the tiles) as a ratio of the real;
-- median circuity per tile (:func:`streetlib.metrics.circuity`; loops raise it) and mean
-  orientation entropy (nats), beside the real values;
+- median circuity per tile (:func:`streetlib.metrics.circuity`; loops raise it), mean
+  orientation entropy (nats) and the mean share of street length along the tile's axes (within
+  5°, :func:`streetlib.metrics.axis_aligned_share`; 0.11 for bearings spread evenly), beside the
+  real values;
 - sample-to-sample agreement: IoU with 1 px tolerance (:func:`streetlib.quality.street_agreement`)
   between two samples of one tile (lower is more varied);
 - on uniform residential land (5,000 persons/km²): the mean pairwise agreement of four seeds,
@@ -85,14 +87,14 @@ def land_use_edges(landuse: np.ndarray, resolution_m: float) -> np.ndarray:
 def tile_row(raster: np.ndarray, tile) -> dict[str, float]:
     """The statistics one layout contributes: junctions, length, blocks, shape, residential street km and km²."""
     from streetlib.adherence import street_density_by_land_use
-    from streetlib.metrics import intersection_count, layout_extras, total_street_length
+    from streetlib.metrics import axis_aligned_share, intersection_count, layout_extras, total_street_length
     from streetlib.quality import raster_graph
 
     G = raster_graph(raster, tile)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # an empty layout's shape statistics are NaN
         row = {"intersection_count": intersection_count(G), "total_street_length_m": total_street_length(G),
-               **layout_extras(G)}
+               **layout_extras(G), "axis_aligned": axis_aligned_share(G)}
         density = street_density_by_land_use(raster, tile.landuse, transform=tile.transform)["residential"]
     resolution_m = abs(tile.transform.a)
     residential_km2 = float(np.count_nonzero(tile.landuse == RESIDENTIAL)) * (resolution_m / 1000) ** 2
@@ -107,6 +109,7 @@ def tile_row(raster: np.ndarray, tile) -> dict[str, float]:
         "city_blocks": row["city_block_count"],
         "circuity": row["circuity"],
         "orientation_entropy": row["orientation_entropy"],
+        "axis_aligned": row["axis_aligned"],
         "residential_km": density * residential_km2 if residential_km2 else 0.0,
         "residential_km2": residential_km2,
     }
@@ -124,6 +127,7 @@ def summary(rows: list[dict[str, float]]) -> dict[str, float]:
         "city_blocks": float(np.nanmean(column("city_blocks"))),
         "circuity_median": float(np.nanmedian(column("circuity"))) if np.isfinite(column("circuity")).any() else math.nan,
         "orientation_entropy": float(np.nanmean(column("orientation_entropy"))),
+        "axis_aligned": float(np.nanmean(column("axis_aligned"))),
         "residential_km_per_km2": float(column("residential_km").sum() / area) if area else math.nan,
         "street_near_edge_share": float(column("street_px_near_edge").sum() / max(1.0, column("street_px").sum())),
         "chance_near_edge_share": float(np.mean(column("px_near_edge_share"))),
@@ -224,7 +228,7 @@ def table_row(name: str, r: dict[str, float], real: dict[str, float]) -> str:
             f"{plain('sample_agreement')} | {plain('uniform_seed_agreement')} | "
             f"{plain('uniform_region_window_agreement')} | {plain('uniform_dense_over_sparse')} | "
             f"{plain('uniform_commercial_over_residential')} | {plain('street_near_edge_share')} "
-            f"({plain('chance_near_edge_share')}) |")
+            f"({plain('chance_near_edge_share')}) | {plain('axis_aligned')} |")
 
 
 def print_by_area(manifest: dict, ids: list[str], real: list[dict], rows: dict[str, list[dict]]) -> None:
@@ -316,7 +320,8 @@ def main(argv=None) -> int:
     header = ("| model | junctions / real | length / real | city blocks / real | residential density / real | "
               "circuity (median) | orientation entropy | two samples: IoU | uniform land, 4 seeds: IoU | "
               "uniform region, its tiles: IoU | "
-              "dense / sparse | commercial / residential | street px near a land-use edge (chance) |")
+              "dense / sparse | commercial / residential | street px near a land-use edge (chance) | "
+              "length along the tile's axes |")
     print(header)
     print("| --- |" + " ---: |" * (header.count("|") - 2))
     for name, r in results.items():

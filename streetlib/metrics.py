@@ -70,6 +70,7 @@ __all__ = [
     "metric_reach",
     "metric_table",
     "orientation_entropy",
+    "axis_aligned_share",
     "to_simple_graph",
     "total_street_length",
     "transportation_convenience",
@@ -825,23 +826,65 @@ def orientation_entropy(
     )
 
 
-def _orientation_entropy(
-    a: _StreetArrays, *, num_bins: int, min_length_m: float, weight_by_length: bool
-) -> float:
+def _chords(a: _StreetArrays, *, min_length_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(dx, dy) from u to v and the length (m) of every edge that has a bearing, as osmnx counts them."""
     delta = a.xy[a.v] - a.xy[a.u]
     keep = (a.u != a.v) & np.all(np.isfinite(delta), axis=1) & ~(a.length_m < min_length_m)
     keep &= np.any(delta != 0, axis=1)  # coincident ends have no bearing
-    if not np.any(keep):
+    return delta[keep], a.length_m[keep]
+
+
+def _orientation_entropy(
+    a: _StreetArrays, *, num_bins: int, min_length_m: float, weight_by_length: bool
+) -> float:
+    delta, length_m = _chords(a, min_length_m=min_length_m)
+    if not len(delta):
         warn_undefined("orientation entropy undefined: no edge with a bearing; returning NaN")
         return math.nan
-    bearing = np.degrees(np.arctan2(delta[keep, 0], delta[keep, 1])) % 360.0
-    weights = a.length_m[keep] if weight_by_length else np.ones(bearing.size)
+    bearing = np.degrees(np.arctan2(delta[:, 0], delta[:, 1])) % 360.0
+    weights = length_m if weight_by_length else np.ones(bearing.size)
     bearing = np.concatenate([bearing, (bearing - 180.0) % 360.0])
     weights = np.concatenate([weights, weights])
     # osmnx's binning: twice the bins, last moved to the front, merged in pairs
     split, _ = np.histogram(bearing, bins=np.linspace(0, 360, 2 * num_bins + 1), weights=weights)
     split = np.roll(split, 1)
     return float(stats.entropy(split[::2] + split[1::2]))
+
+
+def axis_aligned_share(G: nx.Graph, *, tolerance_deg: float = 5.0) -> float:
+    """Share of the street length whose bearing lies within ``tolerance_deg`` of the grid's axes.
+
+    Bearings as in :func:`orientation_entropy` (the straight line from u to v, in the graph's
+    CRS), weighted by edge length. Where the CRS is that of the tiles, this says how far a layout
+    follows the tile's axes rather than turning freely: bearings spread evenly give
+    ``4 * 2 * tolerance_deg / 360`` (0.111 at 5°), a grid along the axes 1. Orientation entropy
+    cannot tell: a grid turned by 30° has the same entropy as one along the axes.
+
+    Parameters
+    ----------
+    G : networkx graph
+    tolerance_deg : float, keyword-only
+        Half-width (degrees) of the window around each axis, below 45.
+
+    Returns
+    -------
+    float
+        In [0, 1]; NaN with a warning when there is no edge with a bearing.
+
+    >>> import networkx as nx
+    >>> G = nx.Graph(crs="EPSG:32633")
+    >>> G.add_node(0, x=0.0, y=0.0); G.add_node(1, x=100.0, y=2.0); G.add_node(2, x=100.0, y=100.0)
+    >>> G.add_edge(0, 1, length=100.0); G.add_edge(0, 2, length=300.0)
+    >>> axis_aligned_share(G)
+    0.25
+    """
+    delta, length_m = _chords(_street_arrays(G))
+    if not len(delta):
+        warn_undefined("axis-aligned share undefined: no edge with a bearing; returning NaN")
+        return math.nan
+    off_axis = np.degrees(np.arctan2(np.abs(delta[:, 0]), np.abs(delta[:, 1])))  # 0-90 degrees
+    off_axis = np.minimum(off_axis, 90.0 - off_axis)
+    return float(length_m[off_axis <= tolerance_deg].sum() / length_m.sum())
 
 
 def largest_component_length_share(G: nx.Graph) -> float:

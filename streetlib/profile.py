@@ -215,6 +215,10 @@ class Phase:
 class Loader:
     workers: int = 0  # DataLoader worker processes (0: load in the training process)
     augment: bool = True  # flips and 90-degree rotations, seeded per (seed, epoch, tile)
+    # with augment, rotate by any angle instead, cut from the tile and its stride neighbours
+    # (streetlib.tileset.rotate_context); items whose neighbours do not cover the turned tile keep
+    # the 90-degree rotation. Right angles alone keep the training set's north-facing grids (docs/design.md)
+    any_angle: bool = False
     select_split: str = "test"  # held-out split for keeping the best autoencoder (paper: test set)
     sample_tiles: int = 4  # held-out tiles shown in sample grids
     validation_tiles: int = 160  # held-out tiles (spread evenly over select_split) that validate_every scores

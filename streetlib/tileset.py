@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
 import json
 import zipfile
 from collections.abc import Iterable, Sequence
@@ -164,19 +165,82 @@ class TileDataset:
             raise StreetlibError(f"dataset {root} has no tiles in split {split!r}{more}")
         self.split = split
         self.augment = augment
-        self._cache: dict[int, TileArrays] | None = {} if cache else None
+        self._cache: dict[str, TileArrays] | None = {} if cache else None
 
     def __len__(self) -> int:
         return len(self.ids)
 
+    def _tile(self, tile_id: str) -> TileArrays:
+        tile = self._cache.get(tile_id) if self._cache is not None else None
+        if tile is None:
+            tile = read_tile(self.root, tile_id, self.manifest)
+            if self._cache is not None:
+                self._cache[tile_id] = tile
+        return tile
+
+    def arrays(self, index: int) -> TileArrays:
+        """Tile ``index`` as read (no augmentation), with its georeference."""
+        return self._tile(self.ids[index])
+
+    @functools.cached_property
+    def _grid(self) -> tuple[int, dict[str, dict[str, Any]], dict[tuple[str, int, int], str]]:
+        """The build's stride (px), each record by id, and each tile of this split by (area, column, row) of its corner (px)."""
+        stride = (self.manifest.get("recipe") or {}).get("stride_px")
+        if not stride:
+            raise StreetlibError(f"dataset {self.root} does not record its tiles' stride (recipe stride_px); "
+                                 "rebuild it with `streetlib data build` to rotate by any angle")
+        records, cells = {}, {}
+        for record in self.manifest["tiles"]:
+            records[record["id"]] = record
+            if record["split"] == self.split:
+                res, _, x0, _, _, y0 = record["transform"][:6]
+                cells[(record["area"], round(x0 / res), round(-y0 / res))] = record["id"]
+        return int(stride), records, cells
+
+    @property
+    def stride_px(self) -> int:
+        """How far apart (px) the build cut neighbouring tiles (the recipe's ``stride_px``)."""
+        return self._grid[0]
+
+    def neighbour(self, index: int, east: int, south: int) -> TileArrays | None:
+        """The tile ``east`` strides east and ``south`` strides south of tile ``index``, if the build cut it into this split."""
+        stride, records, cells = self._grid
+        record = records[self.ids[index]]
+        res, _, x0, _, _, y0 = record["transform"][:6]
+        tile_id = cells.get((record["area"], round(x0 / res) + east * stride, round(-y0 / res) + south * stride))
+        return None if tile_id is None else self._tile(tile_id)
+
+    def context(self, index: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """A tile with the stride neighbours around it in the same split, for rotations by any angle.
+
+        Returns
+        -------
+        bands : each band on a square canvas of ``size + 2 * stride`` px with the tile at
+            ``[stride, stride + size)`` in both axes; where no neighbour was built (an area's edge,
+            a tile the build left out, another split) the canvas is 0
+        valid : bool canvas, True where a tile covers it
+        """
+        stride, size = self.stride_px, self.manifest["tile_size_px"]
+        side = size + 2 * stride
+        tile = self._tile(self.ids[index])
+        bands = {band: np.zeros((side, side), getattr(tile, band).dtype) for band in BANDS}
+        valid = np.zeros((side, side), bool)
+        # the tile itself last, over its neighbours' copies of its pixels: each tile's population is
+        # smoothed within the tile, so two tiles' copies of an overlap differ near their edges
+        for south, east in sorted(itertools.product((-1, 0, 1), repeat=2), key=lambda d: d == (0, 0)):
+            neighbour = self.neighbour(index, east, south)
+            if neighbour is not None:
+                window = np.s_[(south + 1) * stride : (south + 1) * stride + size,
+                               (east + 1) * stride : (east + 1) * stride + size]
+                for band in BANDS:
+                    bands[band][window] = getattr(neighbour, band)
+                valid[window] = True
+        return bands, valid
+
     def __getitem__(self, index: int) -> dict[str, Any]:
         import torch
 
-        tile = self._cache.get(index) if self._cache is not None else None
-        if tile is None:
-            tile = read_tile(self.root, self.ids[index], self.manifest)
-            if self._cache is not None:
-                self._cache[index] = tile
+        tile = self._tile(self.ids[index])
         bands = {band: getattr(tile, band) for band in BANDS}
         if self.augment:
             k = int(torch.randint(0, 4, ()).item())
@@ -191,6 +255,63 @@ def augment_array(array: np.ndarray, *, k: int, flip: bool) -> np.ndarray:
     """Rotate a (H, W) array by ``k`` x 90 degrees, then optionally mirror it left-right (new array)."""
     out = np.rot90(array, k)
     return np.ascontiguousarray(out[:, ::-1] if flip else out)
+
+
+def rotate_context(bands: dict[str, np.ndarray], valid: np.ndarray, *, size: int, angle_deg: float,
+                   flip: bool) -> dict[str, np.ndarray] | None:
+    """The ``size`` px tile at the centre of a context canvas, rotated by any angle, or None where it needs pixels the canvas lacks.
+
+    The rotation turns counter-clockwise as :func:`augment_array` does, so ``angle_deg = 90 * k``
+    gives ``augment_array(tile, k=k, flip=flip)``. Streets (uint8, 255 street) are
+    interpolated bilinearly and thresholded at 127, so they stay binary and about as wide; land
+    use is sampled at the nearest pixel, so it keeps its codes; population and elevation are
+    interpolated bilinearly.
+
+    Parameters
+    ----------
+    bands, valid : a canvas of :meth:`TileDataset.context`
+    size : the tile's side in px
+    angle_deg : counter-clockwise, degrees
+    flip : mirror left-right after rotating
+
+    Returns
+    -------
+    the four bands (new arrays, the input is not changed), or None where the rotated tile would
+    reach beyond ``valid``
+
+    >>> import numpy as np
+    >>> canvas = np.zeros((4, 4), np.uint8); canvas[1, 1] = 255
+    >>> tile = rotate_context({"streets": canvas, "landuse": canvas}, np.ones((4, 4), bool), size=2,
+    ...                       angle_deg=90, flip=False)
+    >>> tile["streets"].tolist()
+    [[0, 0], [255, 0]]
+    >>> rotate_context({"streets": canvas}, np.eye(4, dtype=bool), size=2, angle_deg=0, flip=False) is None
+    True
+    """
+    from scipy.ndimage import affine_transform
+
+    theta = np.deg2rad(angle_deg)
+    # output (row, col) -> canvas (row, col), both about their centres; rows point down
+    matrix = np.array([[np.cos(theta), np.sin(theta)], [-np.sin(theta), np.cos(theta)]]).round(12)
+    centre_in, centre_out = (valid.shape[0] - 1) / 2, (size - 1) / 2
+    offset = centre_in - matrix @ np.array([centre_out, centre_out])
+
+    def sample(array: np.ndarray, order: int) -> np.ndarray:
+        return affine_transform(array, matrix, offset, output_shape=(size, size), order=order, mode="constant")
+
+    # bilinear: any weight on an uncovered pixel pulls the covered share below 1
+    if sample(valid.astype(np.float32), 1).min() < 1.0 - 1e-4:
+        return None
+    out = {}
+    for band, array in bands.items():
+        if band == "streets":
+            rotated = np.where(sample(array.astype(np.float32), 1) > 127, 255, 0).astype(array.dtype)
+        elif band == "landuse":
+            rotated = sample(array, 0)
+        else:
+            rotated = sample(array.astype(np.float32), 1).astype(array.dtype)
+        out[band] = np.ascontiguousarray(rotated[:, ::-1] if flip else rotated)
+    return out
 
 
 # --------------------------------------------------------------------------- packed datasets

@@ -13,7 +13,7 @@ from streetlib import legend
 from streetlib.dataset import build_dataset, spatial_split
 from streetlib.errors import StreetlibError
 from streetlib.recipe import load_recipe
-from streetlib.tileset import MANIFEST, TileDataset, augment_array, load_manifest, read_tile
+from streetlib.tileset import MANIFEST, TileDataset, augment_array, load_manifest, read_tile, rotate_context
 
 
 def test_sample_manifest_describes_every_tile(sample_dataset):
@@ -162,6 +162,39 @@ def test_torch_dataset_items_and_augmentation(sample_dataset):
         pytest.fail("augmented item is not a flip/rotation of the original")
     with pytest.raises(StreetlibError, match="no tiles in split"):
         TileDataset(sample_dataset, "nonexistent")
+
+
+def test_rotation_by_any_angle_keeps_the_bands_registered(sample_dataset):
+    train = TileDataset(sample_dataset, "train")
+    turned = missing = 0
+    for index in range(len(train)):
+        canvas, valid = train.context(index)
+        tile = train[index]
+        for k in range(4):  # right angles are the 90-degree augmentation, whatever the neighbours
+            right = rotate_context(canvas, valid, size=128, angle_deg=90.0 * k, flip=True)
+            for band in ("streets", "landuse", "population", "elevation"):
+                assert np.allclose(right[band], augment_array(tile[band].numpy(), k=k, flip=True), rtol=1e-5, atol=1e-3)
+        oblique = rotate_context(canvas, valid, size=128, angle_deg=45.0, flip=False)
+        if oblique is None:
+            missing += 1
+            assert not valid.all()  # only a tile without all its neighbours lacks the corners
+            continue
+        turned += 1
+        assert set(np.unique(oblique["streets"])) <= {0, 255}
+        assert set(np.unique(oblique["landuse"])) <= set(np.unique(canvas["landuse"]))
+        before = (tile["streets"].numpy() > 127).mean()
+        if before > 0.03:  # streets stay about as wide: a 3 px stroke is not thinned or smeared
+            assert (oblique["streets"] > 127).mean() == pytest.approx(before, rel=0.35)
+    assert turned and missing  # the sample has interior tiles and tiles at its edges
+
+
+def test_a_street_turned_by_45_degrees_runs_diagonally():
+    canvas = np.zeros((192, 192), np.uint8)
+    canvas[94:97, :] = 255  # a 3 px street across the centre, west to east
+    turned = rotate_context({"streets": canvas}, np.ones((192, 192), bool), size=128, angle_deg=45.0, flip=False)
+    rows, cols = np.nonzero(turned["streets"])
+    assert np.abs(rows + cols - 127).max() <= 2  # counter-clockwise: south-west to north-east
+    assert len(rows) > 128 * np.sqrt(2) * 2
 
 
 def test_corrupt_manifest_is_one_clear_error(tmp_path):

@@ -243,6 +243,22 @@ def test_orientation_entropy_matches_osmnx():
         ox.bearing.orientation_entropy(ref, weight="length"))
 
 
+def test_axis_aligned_share_tells_a_turned_grid_from_one_along_the_axes():
+    def grid(angle_deg):
+        turn = np.array([[math.cos(math.radians(angle_deg)), -math.sin(math.radians(angle_deg))],
+                         [math.sin(math.radians(angle_deg)), math.cos(math.radians(angle_deg))]])
+        points = {(i, j): turn @ (100.0 * np.array([i, j])) for i in range(5) for j in range(5)}
+        edges = [((i, j), (i + 1, j)) for i in range(4) for j in range(5)] + [((i, j), (i, j + 1)) for i in range(5) for j in range(4)]
+        return street_graph(points, edges)
+
+    along, turned = grid(0.0), grid(30.0)
+    assert M.orientation_entropy(along) == pytest.approx(M.orientation_entropy(turned))  # entropy cannot tell
+    assert M.axis_aligned_share(along) == pytest.approx(1.0)
+    assert M.axis_aligned_share(turned) == 0.0
+    assert M.axis_aligned_share(grid(4.0)) == pytest.approx(1.0)  # within the 5° window
+    assert M.axis_aligned_share(grid(4.0), tolerance_deg=3.0) == 0.0
+
+
 def test_circuity_matches_osmnx_and_counts_a_loop_as_length_without_distance():
     import osmnx as ox
 

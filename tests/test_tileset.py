@@ -76,17 +76,25 @@ def test_the_device_script_trains_from_a_pack_without_the_geo_libraries(data, tm
         f"def _guard(name, *a, **k):\n    if name.split('.')[0] in {GEO!r} and (len(a) < 4 or not a[3]):\n"
         "        raise ImportError('no ' + name + ' on this machine')\n    return _real(name, *a, **k)\n"
         "builtins.__import__ = _guard\n")
+
+    def device_script(run, *options):
+        done = subprocess.run(
+            [sys.executable, str(ROOT / "benchmarks" / "gpu_train.py"), "--pack", str(pack), "--profile",
+             str(profile_path), "--run", str(run), "--device", "cpu", *options],
+            env={"PYTHONPATH": f"{blocker}:{ROOT}", "PATH": "/usr/bin:/bin", "OMP_NUM_THREADS": "1"},
+            capture_output=True, text=True, timeout=300,
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+
     run = tmp_path / "gpu"
-    done = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "gpu_train.py"), "--pack", str(pack), "--profile", str(profile_path),
-         "--init-from", str(start), "--run", str(run), "--device", "cpu", "--snapshot-every", "10"],
-        env={"PYTHONPATH": f"{blocker}:{ROOT}", "PATH": "/usr/bin:/bin", "OMP_NUM_THREADS": "1"},
-        capture_output=True, text=True, timeout=300,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
+    device_script(run, "--init-from", str(start), "--snapshot-every", "10")
     summary = json.loads((run / "cgan" / "gpu_run.json").read_text())
     assert summary["first_step"] == 4 and summary["last_step"] == 24 and summary["steps"] == 20
     payload = load_checkpoint(run / "cgan" / "last.pt")  # the CPU tools load what the device wrote
     assert payload["step"] == 24 and "latent.project.weight" in payload["models"]["generator"]
     assert (run / "cgan" / "snapshots" / "step_000020.pt").is_file()
     assert torch.isfinite(payload["models"]["generator"]["output.0.weight"]).all()
+    scratch = tmp_path / "scratch"  # from step 0 on the start's encoder, as a new recipe's first device run
+    device_script(scratch, "--autoencoder", str(start), "--steps", "6")
+    assert json.loads((scratch / "cgan" / "gpu_run.json").read_text())["first_step"] == 0
+    assert load_checkpoint(scratch / "cgan" / "last.pt")["step"] == 6

@@ -576,6 +576,41 @@ def test_landuse_dropout_erases_the_land_use_of_populated_tiles_only(data, tmp_p
         assert a["condition"][landuse][1].any()  # the fixture's tiles are residential where people live
 
 
+def test_any_angle_items_are_turned_tiles_drawn_from_their_key(sample_dataset, tmp_path):
+    from streetlib.profile import Encoding, Loader
+    from streetlib.tileset import TileDataset, augment_array
+    from streetlib.train.data import TrainItems
+
+    tiles = TileDataset(sample_dataset, "train", augment=False, cache=True)
+    base = tiny_profile(sample_dataset, tmp_path, encoding=Encoding(landuse="onehot"))
+    turned = TrainItems(tiles, dataclasses.replace(base, loader=Loader(any_angle=True)), 5.0, augment=True)
+    right = TrainItems(tiles, base, 5.0, augment=True)
+    oblique = 0
+    for index in range(len(tiles)):
+        item = turned[index, 1]
+        assert torch.equal(item["target"], turned[index, 1]["target"])  # a pure function of (tile, epoch)
+        assert torch.equal(item["condition"], turned[index, 1]["condition"])
+        streets = tiles[index]["streets"].numpy()
+        variants = [augment_array(streets, k=k, flip=f) for k in range(4) for f in (False, True)]
+        street = (item["target"][0] > 0).numpy()
+        if not any(np.array_equal(street, v > 127) for v in variants):
+            oblique += 1
+        else:  # an item the neighbours could not turn is the one right angles give
+            assert torch.equal(item["target"], right[index, 1]["target"])
+    assert oblique > len(tiles) // 4
+
+
+def test_any_angle_on_a_dataset_without_its_stride_is_one_clear_error(data, tmp_path):
+    from streetlib.profile import Loader
+    from streetlib.tileset import TileDataset
+    from streetlib.train.data import TrainItems
+
+    profile = tiny_profile(data, tmp_path, loader=Loader(any_angle=True))
+    items = TrainItems(TileDataset(data, "train", cache=False), profile, 5.0, augment=True)
+    with pytest.raises(StreetlibError, match="stride"):
+        items[0, 0]
+
+
 def test_soft_targets_keep_the_streets_and_soften_only_the_background(data, tmp_path):
     from streetlib.encoding import target_to_streets
     from streetlib.profile import Loader

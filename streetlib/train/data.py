@@ -1,7 +1,7 @@
 """Training batches as a pure function of (seed, step): resume, workers and processes do not change them.
 
-The flip/rotation of an item is drawn from ``default_rng([seed, epoch,
-index])`` and the order of epoch ``e`` from ``default_rng([seed, e])``, never
+The flip/rotation of an item (by any angle with ``loader.any_angle``) is drawn from
+``default_rng([seed, epoch, index])`` and the order of epoch ``e`` from ``default_rng([seed, e])``, never
 from a global RNG.
 """
 
@@ -20,7 +20,7 @@ from streetlib.encoding import encode_conditions, streets_to_target
 from streetlib.errors import StreetlibError
 from streetlib.legend import OTHER, PARKLAND, WATER
 from streetlib.profile import Phase, Profile
-from streetlib.tileset import TileDataset, augment_array, load_manifest, spread
+from streetlib.tileset import TileDataset, augment_array, load_manifest, rotate_context, spread
 from streetlib.train.distributed import Process
 
 
@@ -52,7 +52,12 @@ class TrainItems(torch.utils.data.Dataset):
         if self.augment:
             rng = np.random.default_rng([self.profile.seed, epoch, index])
             k, flip = int(rng.integers(4)), bool(rng.integers(2))
-            bands = {name: augment_array(a, k=k, flip=flip) for name, a in bands.items()}
+            turned = None
+            if self.profile.loader.any_angle:
+                canvas, valid = self.tiles.context(index)
+                turned = rotate_context(canvas, valid, size=bands["streets"].shape[0],
+                                        angle_deg=float(rng.uniform(0.0, 360.0)), flip=flip)
+            bands = turned if turned is not None else {name: augment_array(a, k=k, flip=flip) for name, a in bands.items()}
         dropout = self.profile.loader.landuse_dropout
         if dropout > 0 and np.random.default_rng([self.profile.seed, epoch, index, 1]).random() < dropout:
             bands["landuse"] = erase_landuse(bands["landuse"], bands["population"])
