@@ -8,7 +8,8 @@
 set -euo pipefail
 PACK=${PACK:-build/world_model.npz}
 WHEELS=${WHEELS:-build/wheels}
-# by default the structure recipe's third seed, from its state; INIT= trains PROFILE from step 0
+# by default the structure recipe's third seed, from its state (at the end of its schedule since
+# 2026-12-24: name PROFILE and INIT); INIT= trains PROFILE from step 0
 # on AUTOENCODER's encoder instead
 PROFILE=${PROFILE:-benchmarks/profiles/scratch_structure_seed3.yaml}
 INIT=${INIT-training/scratch_structure_seed3_resume.pt}
