@@ -54,12 +54,12 @@ def street_shares(tiles: TileDataset, picks, depths_m) -> dict[int, np.ndarray]:
         tile = tiles.arrays(int(i))
         street = tile.streets > 127
         for code in CLASSES:
-            if not np.any(tile.landuse == code):
-                continue
-            depth = depth_inside_m(tile.landuse, code, resolution_m)
-            for j, d in enumerate(depths_m):
-                keep = (tile.landuse == code) & (depth >= d)
-                sums[code][j] += (street[keep].sum(), keep.sum())
+            mine = tile.landuse == code
+            if mine.any():
+                depth = depth_inside_m(tile.landuse, code, resolution_m)
+                for j, d in enumerate(depths_m):
+                    keep = mine & (depth >= d)
+                    sums[code][j] += (street[keep].sum(), keep.sum())
     return sums
 
 

@@ -34,6 +34,14 @@ from layout_realism import tile_row  # noqa: E402
 
 from streetlib.tileset import TileDataset, rotate_context, spread  # noqa: E402
 
+LAYOUT_KEYS = ("junctions", "length_m", "circuity", "orientation_entropy", "axis_aligned")
+
+
+def layout_row(streets: np.ndarray, tile) -> tuple[float, ...]:
+    """:data:`LAYOUT_KEYS` of one street raster, as layout_realism scores a tile (its land-use columns unused)."""
+    row = tile_row(streets, tile)
+    return tuple(row[key] for key in LAYOUT_KEYS)
+
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -54,27 +62,27 @@ def main(argv: list[str] | None = None) -> None:
     for index in tqdm(picks, desc="tiles", unit="tile"):
         canvas, valid = tiles.context(index)
         turned = rotate_context(canvas, valid, size=size, angle_deg=float(rng.uniform(0, 360)), flip=False)
-        tile = tiles[index]
-        streets = tile["streets"].numpy() > 127
+        tile = tiles.arrays(index)
+        streets = tile.streets > 127
         if streets.any():
-            built = layout_row(tile["streets"].numpy(), tiles.arrays(index))
-            axes_by_area.setdefault(area_of[tiles.ids[index]], []).append(built[4])
+            built = layout_row(tile.streets, tile)
+            axes_by_area.setdefault(area_of[tile.id], []).append(built[4])
         if turned is not None:
             covered += 1
             if streets.mean() >= 0.02:
                 street_ratio.append((turned["streets"] > 127).mean() / streets.mean())
             if streets.any():
                 layouts["as built"].append(built)
-                layouts["turned"].append(layout_row(turned["streets"], tiles.arrays(index)))
+                layouts["turned"].append(layout_row(turned["streets"], tile))
         other = tiles.neighbour(index, east=1, south=0)
         if other is None:
             continue
         overlap = np.s_[:, stride:], np.s_[:, : size - stride]
-        mine, theirs = tile["population"].numpy()[overlap[0]], other.population[overlap[1]]
+        mine, theirs = tile.population[overlap[0]], other.population[overlap[1]]
         if mine.mean() >= 100:
             population_gap.append(np.abs(mine - theirs).mean(axis=0) / mine.mean())
-        streets_differ.append(np.mean(tile["streets"].numpy()[overlap[0]] != other.streets[overlap[1]]))
-        landuse_differ.append(np.mean(tile["landuse"].numpy()[overlap[0]] != other.landuse[overlap[1]]))
+        streets_differ.append(np.mean(tile.streets[overlap[0]] != other.streets[overlap[1]]))
+        landuse_differ.append(np.mean(tile.landuse[overlap[0]] != other.landuse[overlap[1]]))
 
     print(f"{args.data}: {len(picks)} training tiles, stride {stride} px")
     print(f"turned by any angle (neighbours cover the turned tile): {covered / len(picks):.2f}")
@@ -95,15 +103,6 @@ def main(argv: list[str] | None = None) -> None:
     print("\n| area | tiles with streets | length along the tile's axes, as built |\n| --- | ---: | ---: |")
     for area, shares in sorted(axes_by_area.items(), key=lambda item: -np.nanmean(item[1])):
         print(f"| {area} | {len(shares)} | {np.nanmean(shares):.2f} |")
-
-
-LAYOUT_KEYS = ("junctions", "length_m", "circuity", "orientation_entropy", "axis_aligned")
-
-
-def layout_row(streets: np.ndarray, tile) -> tuple[float, ...]:
-    """:data:`LAYOUT_KEYS` of one street raster, as layout_realism scores a tile (its land-use columns unused)."""
-    row = tile_row(streets, tile)
-    return tuple(row[key] for key in LAYOUT_KEYS)
 
 
 if __name__ == "__main__":
