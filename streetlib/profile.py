@@ -205,6 +205,9 @@ class Phase:
     # G(F, z2)| / mean |z1 - z2|, diversity_cap); needs generator.latent_channels > 0; 0 = off
     diversity_weight: float = 0.0
     diversity_cap: float = 0.5
+    # cGAN only: measure the diversity per street instead (streetlib.train.losses.street_disagreement, per tile:
+    # the share of the two samples' street mass they do not share, capped per tile), which more streets cannot raise
+    diversity_per_street: bool = False
     # cGAN only: weight of L1 between the street share of G's tile and of the real one over cells of
     # density_cell_px (streetlib.train.losses.density_loss: how much street, not where); 0 = the paper
     density_weight: float = 0.0
@@ -279,9 +282,10 @@ class Profile:
             if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every, p.snapshot_every) < 0:
                 raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate/snapshot_every >= 0")
             if min(p.l1_weight, p.cldice_weight, p.feature_matching_weight, p.diversity_weight, p.density_weight) < 0 \
-                    or p.diversity_cap <= 0 or p.density_cell_px < 1:
+                    or p.diversity_cap <= 0 or p.density_cell_px < 1 or (p.diversity_per_street and p.diversity_cap > 1):
                 raise StreetlibError(f"{where}: {phase}: l1, cldice, feature_matching, diversity and density weights must be "
-                                     ">= 0, diversity_cap > 0 and density_cell_px >= 1")
+                                     ">= 0, diversity_cap > 0 (at most 1 with diversity_per_street, "
+                                     "a share) and density_cell_px >= 1")
             if not 0 <= p.ema_decay < 1:
                 raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
 

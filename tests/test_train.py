@@ -523,6 +523,36 @@ def test_density_term_is_logged_and_checked(trained, tmp_path):
         profile.replace(discriminator=dataclasses.replace(profile.discriminator, input_blur_px=-1.0))
 
 
+def test_per_street_diversity_is_not_raised_by_more_streets():
+    from streetlib.train.losses import diversity_ratio, street_disagreement
+
+    one, other = -torch.ones(2, 1, 16, 16), -torch.ones(2, 1, 16, 16)
+    one[:, :, 4, :], other[:, :, 12, :] = 1.0, 1.0  # two samples, each one street, in different rows
+    both_add = one.clone(), other.clone()
+    for sample, row in zip(both_add, (0, 8)):
+        sample[:, :, row, :] = 1.0  # each sample adds a street the other does not have
+    z1, z2 = torch.zeros(2, 1, 2, 2), torch.ones(2, 1, 2, 2)
+    assert diversity_ratio(*both_add, z1, z2) > diversity_ratio(one, other, z1, z2)  # the old measure rewards clutter
+    assert torch.allclose(street_disagreement(*both_add), street_disagreement(one, other))  # this one does not
+    assert torch.allclose(street_disagreement(one, other), torch.ones(2))  # nothing in common
+    shared = one.clone()
+    shared[:, :, 12, :] = 1.0  # one street in common, one not
+    assert street_disagreement(one, one).tolist() == [0.0, 0.0]
+    assert street_disagreement(shared, other).tolist() == pytest.approx([1 / 3, 1 / 3])
+
+
+def test_per_street_diversity_trains_and_is_checked(trained, tmp_path):
+    profile, ae, _ = trained
+    latent = profile.replace(run=str(tmp_path / "latent"),
+                             generator=dataclasses.replace(profile.generator, latent_channels=2),
+                             train_cgan=dataclasses.replace(profile.train_cgan, steps=2, diversity_weight=1.0,
+                                                            diversity_cap=0.6, diversity_per_street=True))
+    losses = read_losses(train_cgan(latent, autoencoder=ae.best, progress=False).losses)
+    assert ((losses["diversity"] >= 0) & (losses["diversity"] <= 1)).all()
+    with pytest.raises(StreetlibError, match="at most 1 with diversity_per_street"):
+        latent.replace(train_cgan=dataclasses.replace(latent.train_cgan, diversity_cap=1.5))
+
+
 def test_blurred_strokes_keep_their_mass_and_lose_their_exact_values():
     from streetlib.train.losses import gaussian_blur
 

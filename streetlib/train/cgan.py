@@ -75,6 +75,7 @@ from streetlib.train.losses import (
     gaussian_blur,
     lsgan_discriminator_loss,
     lsgan_generator_loss,
+    street_disagreement,
 )
 
 
@@ -243,6 +244,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                            input_blur_px=profile.discriminator.input_blur_px,
                            feature_matching_weight=phase.feature_matching_weight,
                            diversity_weight=phase.diversity_weight, diversity_cap=phase.diversity_cap,
+                           diversity_per_street=phase.diversity_per_street,
                            density_weight=phase.density_weight, density_cell_px=phase.density_cell_px,
                            generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
@@ -368,6 +370,7 @@ def cgan_step(
     feature_matching_weight: float = 0.0,
     diversity_weight: float = 0.0,
     diversity_cap: float = 0.5,
+    diversity_per_street: bool = False,
     density_weight: float = 0.0,
     density_cell_px: int = 16,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
@@ -395,6 +398,8 @@ def cgan_step(
         min(mean |G(F, z1) - G(F, z2)| / mean |z1 - z2|, cap), on the first half of the batch with
         a second latent code (G needs one; 0 = off). Without it a conditional G learns to ignore z
         (pix2pix's finding).
+    diversity_per_street : measure it as :func:`streetlib.train.losses.street_disagreement` instead,
+        capped per tile: L_G -= weight * mean over tiles of min(disagreement, cap)
     density_weight, density_cell_px : weight of the street-share term
         (:func:`streetlib.train.losses.density_loss` over cells of ``density_cell_px``; 0 = the paper)
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
@@ -458,8 +463,13 @@ def cgan_step(
             z2 = generator.draw_latent(features[:half])
         with autocast():
             other = generator(features[:half], z2)
-        diversity = diversity_ratio(fake[:half], other, z[:half], z2)
-        loss_g = loss_g - diversity_weight * torch.clamp(diversity, max=diversity_cap)
+        if diversity_per_street:
+            per_tile = street_disagreement(fake[:half], other)
+            diversity, reward = per_tile.mean(), torch.clamp(per_tile, max=diversity_cap).mean()
+        else:
+            diversity = diversity_ratio(fake[:half], other, z[:half], z2)
+            reward = torch.clamp(diversity, max=diversity_cap)
+        loss_g = loss_g - diversity_weight * reward
         out["diversity"] = diversity.detach()
     opt_g.zero_grad(set_to_none=True)
     loss_g.backward()

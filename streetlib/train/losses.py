@@ -99,6 +99,32 @@ def diversity_ratio(first: torch.Tensor, second: torch.Tensor, z_first: torch.Te
     return torch.mean(torch.abs(first.float() - second.float())) / torch.mean(torch.abs(z_first.float() - z_second.float())).clamp_min(1e-8)
 
 
+def street_disagreement(first: torch.Tensor, second: torch.Tensor) -> torch.Tensor:
+    """Per tile, the share of two layouts' street mass they do not share: sum |s1 - s2| / (sum s1 + sum s2)
+    with s = (y + 1) / 2, which is 1 - the soft Dice of the two samples.
+
+    Parameters
+    ----------
+    first, second : (B, 1, S, S) layouts of the same tiles in [-1, 1]
+
+    Returns
+    -------
+    (B,) float tensor in [0, 1]: 0 for the same layout, 1 for layouts with no street pixel in common.
+    Unlike :func:`diversity_ratio` it does not grow with the amount of street: two samples that
+    each add streets where the other has none raise the ratio, but not this share unless the
+    streets they already draw move apart.
+
+    Examples
+    --------
+    >>> left, right = -torch.ones(1, 1, 4, 4), -torch.ones(1, 1, 4, 4)
+    >>> left[..., :2], right[..., 1:3] = 1.0, 1.0
+    >>> [round(float(street_disagreement(left, left)), 2), round(float(street_disagreement(left, right)), 2)]
+    [0.0, 0.5]
+    """
+    s1, s2 = (first.float() + 1) / 2, (second.float() + 1) / 2
+    return torch.abs(s1 - s2).sum((1, 2, 3)) / (s1 + s2).sum((1, 2, 3)).clamp_min(1e-8)
+
+
 # --------------------------------------------------------------------------- topology (optional, not the paper's)
 
 
