@@ -13,10 +13,17 @@ shipped model's card):
   5°, :func:`streetlib.metrics.axis_aligned_share`; 0.11 for bearings spread evenly), beside the
   real values;
 - sample-to-sample agreement: IoU with 1 px tolerance (:func:`streetlib.quality.street_agreement`)
-  between two samples of one tile (lower is more varied);
+  between two samples of one tile (lower is more varied), and in brackets its chance level: the
+  same with the second sample turned by 180°, which keeps how much street there is and of what
+  kind (a grid stays a grid along the same axes) but not where it lies. Dense layouts agree more
+  by chance, so a value near its chance level says the samples differ as much as such layouts can.
+  On real tiles the turn also moves the streets off the conditions that place them, so there the
+  chance level is a floor, not a target; on uniform land, where nothing places them, it is the
+  agreement of two unrelated layouts of the same kind;
 - on uniform residential land (5,000 persons/km²): the mean pairwise agreement of four seeds,
   against that of pairs of real, mostly residential tiles of the split (a template drawn
-  whatever the seed agrees with itself; real tiles of one land use do not);
+  whatever the seed agrees with itself; real tiles of one land use do not), each with its chance
+  level as above;
 - a uniform residential region of ``--region-km`` (5,000 persons/km², designed as ``streetlib design``
   does, tile by tile with halos): the mean pairwise agreement of its non-overlapping windows of one
   tile, against the same real pairs. A layout that repeats itself across a zone, or that is drawn
@@ -134,10 +141,11 @@ def summary(rows: list[dict[str, float]]) -> dict[str, float]:
     }
 
 
-def mean_pairwise_agreement(rasters) -> float:
+def mean_pairwise_agreement(rasters, *, turned: bool = False) -> float:
+    """Mean IoU (1 px tolerance) over pairs; ``turned``: the second of each pair turned by 180° (chance level)."""
     from streetlib.quality import street_agreement
 
-    values = [street_agreement(a, b) for a, b in itertools.combinations(rasters, 2)]
+    values = [street_agreement(a, np.rot90(b, 2) if turned else b) for a, b in itertools.combinations(rasters, 2)]
     return float(np.nanmean(values)) if values else math.nan
 
 
@@ -185,17 +193,19 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
     from streetlib.quality import street_agreement
     from streetlib.train.data import erase_landuse as erase
 
-    rows, agreement = [], []
+    rows, agreement, chance = [], [], []
     for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
         seen = dataclasses.replace(tile, landuse=erase(tile.landuse, tile.population)) if erase_landuse else tile
         rasters = synth.sample(seen, n=samples, dropout=dropout, where=where, seed=seed + i)
         rows += [dict(tile_row(r, tile), tile=i) for r in rasters]
         if samples >= 2:
             agreement.append(street_agreement(rasters[0], rasters[1]))
+            chance.append(street_agreement(rasters[0], np.rot90(rasters[1], 2)))
     size = synth.profile.tile_size_px
     out = summary(rows)
     out["rows"] = rows
     out["sample_agreement"] = float(np.nanmean(agreement)) if agreement else math.nan
+    out["sample_agreement_chance"] = float(np.nanmean(chance)) if chance else math.nan
 
     def share(code, density, n=8, start=seed):
         rasters = synth.sample(uniform_tile(size, code, density, 0.0), n=n, dropout=dropout, where=where, seed=start)
@@ -203,6 +213,7 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
 
     uniform, _ = share(RESIDENTIAL, UNIFORM_DENSITY, n=4)
     out["uniform_seed_agreement"] = mean_pairwise_agreement(uniform)
+    out["uniform_seed_agreement_chance"] = mean_pairwise_agreement(uniform, turned=True)
     _, dense = share(RESIDENTIAL, 8000.0)
     _, sparse = share(RESIDENTIAL, 200.0)
     _, commercial = share(COMMERCIAL, 0.0)
@@ -225,7 +236,8 @@ def table_row(name: str, r: dict[str, float], real: dict[str, float]) -> str:
 
     return (f"| {name} | {ratio('junctions')} | {ratio('length_m')} | {ratio('city_blocks')} | "
             f"{ratio('residential_km_per_km2')} | {plain('circuity_median', '{:.3f}')} | {plain('orientation_entropy')} | "
-            f"{plain('sample_agreement')} | {plain('uniform_seed_agreement')} | "
+            f"{plain('sample_agreement')} ({plain('sample_agreement_chance')}) | "
+            f"{plain('uniform_seed_agreement')} ({plain('uniform_seed_agreement_chance')}) | "
             f"{plain('uniform_region_window_agreement')} | {plain('uniform_dense_over_sparse')} | "
             f"{plain('uniform_commercial_over_residential')} | {plain('street_near_edge_share')} "
             f"({plain('chance_near_edge_share')}) | {plain('axis_aligned')} |")
@@ -294,8 +306,9 @@ def main(argv=None) -> int:
     real_rows = [tile_row(t.streets, t) for t in tiles]
     real = summary(real_rows)
     residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
-    real["sample_agreement"] = math.nan
+    real["sample_agreement"] = real["sample_agreement_chance"] = math.nan
     real["uniform_seed_agreement"] = mean_pairwise_agreement(residential)  # pairs of real residential tiles
+    real["uniform_seed_agreement_chance"] = mean_pairwise_agreement(residential, turned=True)
     real["uniform_region_window_agreement"] = real["uniform_seed_agreement"]
     results = {"real": real}
     for checkpoint in args.checkpoint:
@@ -318,7 +331,7 @@ def main(argv=None) -> int:
     print(f"{len(tiles)} disjoint {args.split} tiles of {args.data}, {args.samples} samples each; "
           f"real residential tiles for the variety reference: {len(residential)}\n")
     header = ("| model | junctions / real | length / real | city blocks / real | residential density / real | "
-              "circuity (median) | orientation entropy | two samples: IoU | uniform land, 4 seeds: IoU | "
+              "circuity (median) | orientation entropy | two samples: IoU (chance) | uniform land, 4 seeds: IoU (chance) | "
               "uniform region, its tiles: IoU | "
               "dense / sparse | commercial / residential | street px near a land-use edge (chance) | "
               "length along the tile's axes |")

@@ -206,7 +206,7 @@ class Phase:
     diversity_weight: float = 0.0
     diversity_cap: float = 0.5
     # cGAN only: measure the diversity per street instead (streetlib.train.losses.street_disagreement, per tile:
-    # the share of the two samples' street mass they do not share, capped per tile), which more streets cannot raise
+    # the share of the two samples' street mass they do not share, capped per tile), which more streets as such do not raise
     diversity_per_street: bool = False
     # cGAN only: weight of L1 between the street share of G's tile and of the real one over cells of
     # density_cell_px (streetlib.train.losses.density_loss: how much street, not where); 0 = the paper

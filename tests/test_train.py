@@ -523,22 +523,22 @@ def test_density_term_is_logged_and_checked(trained, tmp_path):
         profile.replace(discriminator=dataclasses.replace(profile.discriminator, input_blur_px=-1.0))
 
 
-def test_per_street_diversity_is_not_raised_by_more_streets():
+def test_per_street_diversity_does_not_reward_more_streets_as_such():
     from streetlib.train.losses import diversity_ratio, street_disagreement
 
-    one, other = -torch.ones(2, 1, 16, 16), -torch.ones(2, 1, 16, 16)
-    one[:, :, 4, :], other[:, :, 12, :] = 1.0, 1.0  # two samples, each one street, in different rows
-    both_add = one.clone(), other.clone()
-    for sample, row in zip(both_add, (0, 8)):
-        sample[:, :, row, :] = 1.0  # each sample adds a street the other does not have
+    def layout(*rows):
+        y = -torch.ones(2, 1, 16, 16)
+        y[:, :, list(rows), :] = 1.0
+        return y
+
     z1, z2 = torch.zeros(2, 1, 2, 2), torch.ones(2, 1, 2, 2)
-    assert diversity_ratio(*both_add, z1, z2) > diversity_ratio(one, other, z1, z2)  # the old measure rewards clutter
-    assert torch.allclose(street_disagreement(*both_add), street_disagreement(one, other))  # this one does not
-    assert torch.allclose(street_disagreement(one, other), torch.ones(2))  # nothing in common
-    shared = one.clone()
-    shared[:, :, 12, :] = 1.0  # one street in common, one not
+    one, other = layout(4, 12), layout(12)  # one street in common, one not
+    twice, other_twice = layout(4, 5, 12, 13), layout(12, 13)  # twice the streets, the same overlap
+    assert street_disagreement(one, other).tolist() == pytest.approx([1 / 3, 1 / 3])
+    assert torch.allclose(street_disagreement(twice, other_twice), street_disagreement(one, other))
+    assert diversity_ratio(twice, other_twice, z1, z2) == pytest.approx(2 * diversity_ratio(one, other, z1, z2))
     assert street_disagreement(one, one).tolist() == [0.0, 0.0]
-    assert street_disagreement(shared, other).tolist() == pytest.approx([1 / 3, 1 / 3])
+    assert torch.allclose(street_disagreement(layout(4), layout(12)), torch.ones(2))  # nothing in common
 
 
 def test_per_street_diversity_trains_and_is_checked(trained, tmp_path):

@@ -110,9 +110,10 @@ def street_disagreement(first: torch.Tensor, second: torch.Tensor) -> torch.Tens
     Returns
     -------
     (B,) float tensor in [0, 1]: 0 for the same layout, 1 for layouts with no street pixel in common.
-    Unlike :func:`diversity_ratio` it does not grow with the amount of street: two samples that
-    each add streets where the other has none raise the ratio, but not this share unless the
-    streets they already draw move apart.
+    Unlike :func:`diversity_ratio` it does not grow with the amount of street as such: twice the
+    streets placed with the same overlap score the same, and samples that already share nothing
+    gain nothing from more. A street only one sample draws still raises it where the samples
+    overlap, by less the more street they hold, so it needs a term on the amount beside it.
 
     Examples
     --------
