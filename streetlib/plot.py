@@ -647,9 +647,11 @@ def plot_validation_curves(curves: Mapping[str, pd.DataFrame], *, start: tuple[i
     import matplotlib.pyplot as plt
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.8))
-    for name, table in curves.items():
-        left.plot(table["step"], table["score"], "-o", ms=3, label=name)
-        right.plot(table["step"], table["synthesized_mean_intersection_count"], "-o", ms=3, label=name)
+    # past ten runs the default cycle repeats its colours; tab20 keeps every run its own
+    palette = plt.get_cmap("tab20").colors if len(curves) > 10 else [None] * len(curves)
+    for (name, table), colour in zip(curves.items(), palette):
+        left.plot(table["step"], table["score"], "-o", ms=3, color=colour, label=name)
+        right.plot(table["step"], table["synthesized_mean_intersection_count"], "-o", ms=3, color=colour, label=name)
     if start is not None:
         left.plot(start[0], start[1], "k*", ms=10, label=f"start: step {start[0]}")
         right.plot(start[0], start[2], "k*", ms=10)
@@ -659,7 +661,14 @@ def plot_validation_curves(curves: Mapping[str, pd.DataFrame], *, start: tuple[i
     right.set_title("junctions per tile", fontsize=9)
     for ax in (left, right):
         ax.set_xlabel("step")
-        ax.legend(fontsize=7)
+    if len(curves) > 4:  # a legend that long would hide the curves: one, beside both panels
+        handles, labels = left.get_legend_handles_labels()
+        extra = [(h, lab) for h, lab in zip(*right.get_legend_handles_labels()) if lab not in labels]
+        fig.legend(handles + [h for h, _ in extra], labels + [lab for _, lab in extra], fontsize=7,
+                   loc="center left", bbox_to_anchor=(1.0, 0.5))
+    else:
+        left.legend(fontsize=7)
+        right.legend(fontsize=7)
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
