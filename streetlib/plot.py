@@ -3,6 +3,7 @@ and :func:`save_figure` writes a figure as PNG and PDF."""
 
 from __future__ import annotations
 
+import itertools
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -648,7 +649,7 @@ def plot_validation_curves(curves: Mapping[str, pd.DataFrame], *, start: tuple[i
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.8))
     # past ten runs the default cycle repeats its colours; tab20 keeps every run its own
-    palette = plt.get_cmap("tab20").colors if len(curves) > 10 else [None] * len(curves)
+    palette = itertools.cycle(plt.get_cmap("tab20").colors if len(curves) > 10 else [None])
     for (name, table), colour in zip(curves.items(), palette):
         left.plot(table["step"], table["score"], "-o", ms=3, color=colour, label=name)
         right.plot(table["step"], table["synthesized_mean_intersection_count"], "-o", ms=3, color=colour, label=name)
