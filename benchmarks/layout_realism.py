@@ -141,11 +141,16 @@ def summary(rows: list[dict[str, float]]) -> dict[str, float]:
     }
 
 
-def mean_pairwise_agreement(rasters, *, turned: bool = False) -> float:
-    """Mean IoU (1 px tolerance) over pairs; ``turned``: the second of each pair turned by 180° (chance level)."""
+def pair_agreement(first: np.ndarray, second: np.ndarray, *, turned: bool = False) -> float:
+    """IoU (1 px tolerance) of two layouts; ``turned``: the second turned by 180°, their chance level."""
     from streetlib.quality import street_agreement
 
-    values = [street_agreement(a, np.rot90(b, 2) if turned else b) for a, b in itertools.combinations(rasters, 2)]
+    return street_agreement(first, np.rot90(second, 2) if turned else second)
+
+
+def mean_pairwise_agreement(rasters, *, turned: bool = False) -> float:
+    """Mean :func:`pair_agreement` over all pairs of ``rasters``."""
+    values = [pair_agreement(a, b, turned=turned) for a, b in itertools.combinations(rasters, 2)]
     return float(np.nanmean(values)) if values else math.nan
 
 
@@ -190,7 +195,6 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
     erases it (a city nobody mapped, with its population); the layouts are scored against the real tile."""
     from tqdm.auto import tqdm
 
-    from streetlib.quality import street_agreement
     from streetlib.train.data import erase_landuse as erase
 
     rows, agreement, chance = [], [], []
@@ -199,8 +203,8 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
         rasters = synth.sample(seen, n=samples, dropout=dropout, where=where, seed=seed + i)
         rows += [dict(tile_row(r, tile), tile=i) for r in rasters]
         if samples >= 2:
-            agreement.append(street_agreement(rasters[0], rasters[1]))
-            chance.append(street_agreement(rasters[0], np.rot90(rasters[1], 2)))
+            agreement.append(pair_agreement(rasters[0], rasters[1]))
+            chance.append(pair_agreement(rasters[0], rasters[1], turned=True))
     size = synth.profile.tile_size_px
     out = summary(rows)
     out["rows"] = rows
