@@ -8,11 +8,10 @@
 set -euo pipefail
 PACK=${PACK:-build/world_model.npz}
 WHEELS=${WHEELS:-build/wheels}
-# by default the structure recipe's third seed, from its state (at the end of its schedule since
-# 2026-12-24: name PROFILE and INIT); INIT= trains PROFILE from step 0
-# on AUTOENCODER's encoder instead
-PROFILE=${PROFILE:-benchmarks/profiles/scratch_structure_seed3.yaml}
-INIT=${INIT-training/scratch_structure_seed3_resume.pt}
+# by default the per-street recipe's second seed, from its state (carried over sessions since
+# 2026-12-24); INIT= trains PROFILE from step 0 on AUTOENCODER's encoder instead
+PROFILE=${PROFILE:-benchmarks/profiles/scratch_structure_zs_seed2.yaml}
+INIT=${INIT-training/scratch_structure_zs_seed2_resume.pt}
 AUTOENCODER=${AUTOENCODER-training/scratch_structure_resume.pt}
 RUN=${RUN:-runs/gpu}
 MINUTES=${MINUTES:-8}
