@@ -16,7 +16,11 @@ residential pixels in both bins (pooling mixes cities whose streets differ for o
 adds, per checkpoint, the layouts G draws when it sees each tile's population multiplied by F and
 the same land use, binned by the tile's own density: a G that reads population draws more streets
 at F > 1 in every bin; one that reads only what goes with population in real cities (the land-use
-and building pattern) draws the same.
+and building pattern) draws the same. ``--erase-landuse`` adds, per checkpoint, the layouts G draws
+when it sees each tile's land use erased but water and parkland
+(:func:`streetlib.train.data.erase_landuse`, as training's ``loader.landuse_dropout`` does), binned
+on the real residential pixels: whether population places the streets where land use is unknown,
+as in most of the test cities.
 
 Usage::
 
@@ -102,6 +106,8 @@ def main(argv=None) -> int:
     parser.add_argument("--by-area", action="store_true")
     parser.add_argument("--population-scale", type=float, nargs="*", default=[],
                         help="also sample each checkpoint with the population multiplied by these factors")
+    parser.add_argument("--erase-landuse", action="store_true",
+                        help="also sample each checkpoint with the land use erased but water and parkland")
     args = parser.parse_args(argv)
 
     import torch
@@ -109,6 +115,7 @@ def main(argv=None) -> int:
 
     from streetlib.synthesize import load_synthesizer
     from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
+    from streetlib.train.data import erase_landuse
 
     torch.set_num_threads(args.threads)
     manifest = load_manifest(args.data)
@@ -124,14 +131,18 @@ def main(argv=None) -> int:
         if args.checkpoint:
             tiles.append(tile)
     names = []
+    variants = [(1.0, False), *((scale, False) for scale in args.population_scale)] + [(1.0, True)] * args.erase_landuse
     for checkpoint in args.checkpoint:
         synth = load_synthesizer(checkpoint)
-        for scale in [1.0, *args.population_scale]:
-            name = checkpoint if scale == 1.0 else f"{checkpoint}, population x {scale:g}"
+        for scale, erased in variants:
+            name = (f"{checkpoint}, land use erased" if erased else checkpoint if scale == 1.0
+                    else f"{checkpoint}, population x {scale:g}")
             names.append(name)
             by_area = counts[name] = _per_area()
             for i, tile in enumerate(tqdm(tiles, desc=Path(name).name, unit="tile", leave=False)):
                 seen = dataclasses.replace(tile, population=tile.population * np.float32(scale))
+                if erased:
+                    seen = dataclasses.replace(seen, landuse=erase_landuse(tile.landuse, tile.population))
                 for raster in synth.sample(seen, n=args.samples, seed=i):
                     by_area[area_of[tile.id]] += residential_street_counts(raster, tile.landuse, tile.population)
 
