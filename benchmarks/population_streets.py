@@ -18,9 +18,9 @@ the same land use, binned by the tile's own density: a G that reads population d
 at F > 1 in every bin; one that reads only what goes with population in real cities (the land-use
 and building pattern) draws the same. ``--erase-landuse`` adds, per checkpoint, the layouts G draws
 when it sees each tile's land use erased but water and parkland
-(:func:`streetlib.train.data.erase_landuse`, as training's ``loader.landuse_dropout`` does), binned
-on the real residential pixels: whether population places the streets where land use is unknown,
-as in most of the test cities.
+(:func:`streetlib.train.data.erase_landuse`, as training's ``loader.landuse_dropout`` does), at each
+population scale, binned on the real residential pixels: whether population places the streets
+where land use is unknown, as in most of the test cities.
 
 Usage::
 
@@ -131,12 +131,12 @@ def main(argv=None) -> int:
         if args.checkpoint:
             tiles.append(tile)
     names = []
-    variants = [(1.0, False), *((scale, False) for scale in args.population_scale)] + [(1.0, True)] * args.erase_landuse
+    variants = [(scale, erased) for erased in (False, True)[:1 + args.erase_landuse]
+                for scale in [1.0, *args.population_scale]]
     for checkpoint in args.checkpoint:
         synth = load_synthesizer(checkpoint)
         for scale, erased in variants:
-            name = (f"{checkpoint}, land use erased" if erased else checkpoint if scale == 1.0
-                    else f"{checkpoint}, population x {scale:g}")
+            name = checkpoint + (", land use erased" if erased else "") + (f", population x {scale:g}" if scale != 1.0 else "")
             names.append(name)
             by_area = counts[name] = _per_area()
             for i, tile in enumerate(tqdm(tiles, desc=Path(name).name, unit="tile", leave=False)):
