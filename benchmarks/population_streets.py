@@ -131,7 +131,7 @@ def main(argv=None) -> int:
         if args.checkpoint:
             tiles.append(tile)
     names = []
-    variants = [(scale, erased) for erased in (False, True)[:1 + args.erase_landuse]
+    variants = [(scale, erased) for erased in ((False, True) if args.erase_landuse else (False,))
                 for scale in [1.0, *args.population_scale]]
     for checkpoint in args.checkpoint:
         synth = load_synthesizer(checkpoint)

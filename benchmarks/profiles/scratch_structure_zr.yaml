@@ -4,8 +4,9 @@
 # the validation areas 0.15, the training tiles 0.30, turned 0.13), and the sample sheets show long
 # straight strokes along the axes. Turned from step 16,000 the structure recipe kept its grids
 # (RESULTS, "The rotation round"); from step 0 it was never tried. On the structure runs' encoder
-# (--autoencoder training/scratch_structure_resume.pt); one seed; its rule is "The turned per-street
-# pilot" in benchmarks/RESULTS.md.
+# (--autoencoder training/scratch_structure_resume.pt); one seed; its rules are "The turned per-street
+# pilot" and "The turned pilot continued" in benchmarks/RESULTS.md (it was not adopted, by 0.01 of
+# circuity at step 12,000; its state is training/scratch_structure_zr_resume.pt).
 extends: scratch_structure_zs.yaml
 name: scratch_structure_zr
 run: runs/scratch_structure_zr
