@@ -133,6 +133,8 @@ def main(argv=None) -> int:
     names = []
     variants = [(scale, erased) for erased in ((False, True) if args.erase_landuse else (False,))
                 for scale in [1.0, *args.population_scale]]
+    # erased once per tile, not per checkpoint and scale: erasing reads the tile's own population
+    erased_landuse = [erase_landuse(t.landuse, t.population) for t in tiles] if args.erase_landuse else []
     for checkpoint in args.checkpoint:
         synth = load_synthesizer(checkpoint)
         for scale, erased in variants:
@@ -142,7 +144,7 @@ def main(argv=None) -> int:
             for i, tile in enumerate(tqdm(tiles, desc=Path(name).name, unit="tile", leave=False)):
                 seen = dataclasses.replace(tile, population=tile.population * np.float32(scale))
                 if erased:
-                    seen = dataclasses.replace(seen, landuse=erase_landuse(tile.landuse, tile.population))
+                    seen = dataclasses.replace(seen, landuse=erased_landuse[i])
                 for raster in synth.sample(seen, n=args.samples, seed=i):
                     by_area[area_of[tile.id]] += residential_street_counts(raster, tile.landuse, tile.population)
 

@@ -1,6 +1,6 @@
 # scratch_structure_zs.yaml (latent code + diversity per street) with every training item turned by
 # any angle (loader.any_angle) from step 0: every seed of the per-street recipe lays more of its
-# street length along the tile's axes as it trains (0.25-0.30 at step 4,000, 0.34-0.40 from 10,000;
+# street length along the tile's axes as it trains (0.25-0.30 at step 4,000, 0.34-0.43 from 10,000;
 # the validation areas 0.15, the training tiles 0.30, turned 0.13), and the sample sheets show long
 # straight strokes along the axes. Turned from step 16,000 the structure recipe kept its grids
 # (RESULTS, "The rotation round"); from step 0 it was never tried. On the structure runs' encoder
