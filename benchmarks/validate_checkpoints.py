@@ -49,6 +49,9 @@ def main(argv=None) -> int:
     parser.add_argument("--min-explained", type=float, default=0.95)
     parser.add_argument("--dropout", type=float, default=None, help="sampling rate (default: the rate G was trained with)")
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--by-statistic", action="store_true",
+                        help="also W1/sigma of each of the five statistics, and street length against the real "
+                             "on the tiles whose real length is in its lower, middle and upper third")
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
@@ -82,7 +85,31 @@ def main(argv=None) -> int:
               f"{s['street_share_parkland']:.3f} | {s['street_share_residential']:.3f} |")
     print(f"\nchosen: {best[0]} (lowest score with explained share >= {args.min_explained}); real junctions per "
           f"tile {rows[0][2]['real_mean_intersection_count']:.1f}")
+    if args.by_statistic:
+        print_by_statistic(rows, real)
     return 0
+
+
+def print_by_statistic(rows, real) -> None:
+    """Which statistic a score comes from, and whether a model follows each tile's amount of street.
+
+    A tile's thirds are by its real street length; each model's layout of a tile is compared with
+    that tile's real one (one layout per tile, in the same order as ``real``)."""
+    import numpy as np
+
+    from streetlib.metrics import PAPER_METRICS, PAPER_SYMBOLS
+
+    real_length = np.array([r["total_street_length_m"] for r in real])
+    thirds = np.array_split(np.argsort(real_length, kind="stable"), 3)
+    print("\n| checkpoint | " + " | ".join(f"W1/σ {PAPER_SYMBOLS[m]}" for m in PAPER_METRICS)
+          + " | length / real: sparsest third | middle third | densest third |")
+    print("| --- |" + " ---: |" * (len(PAPER_METRICS) + 3))
+    for path, _, s in rows:
+        length = np.array([r["total_street_length_m"] for r in s["synthesized_rows"]])
+        ratios = [np.nanmean(length[t]) / real_length[t].mean() for t in thirds]
+        print(f"| {Path(path).name} | " + " | ".join(f"{s[f'w1_{m}']:.3f}" for m in PAPER_METRICS) + " | "
+              + " | ".join(f"{r:.2f}" for r in ratios) + " |")
+    print("\nreal mean length per third (m): " + ", ".join(f"{real_length[t].mean():.0f}" for t in thirds))
 
 
 if __name__ == "__main__":
