@@ -96,19 +96,21 @@ def print_by_statistic(rows, real) -> None:
     A tile's thirds are by its real street length; each model's layout of a tile is compared with
     that tile's real one (one layout per tile, in the same order as ``real``)."""
     import numpy as np
+    from scipy.stats import spearmanr
 
     from streetlib.metrics import PAPER_METRICS, PAPER_SYMBOLS
 
     real_length = np.array([r["total_street_length_m"] for r in real])
     thirds = np.array_split(np.argsort(real_length, kind="stable"), 3)
     print("\n| checkpoint | " + " | ".join(f"W1/σ {PAPER_SYMBOLS[m]}" for m in PAPER_METRICS)
-          + " | length / real: sparsest third | middle third | densest third |")
-    print("| --- |" + " ---: |" * (len(PAPER_METRICS) + 3))
+          + " | length / real: sparsest third | middle third | densest third | length: Spearman with the real |")
+    print("| --- |" + " ---: |" * (len(PAPER_METRICS) + 4))
     for path, _, s in rows:
         length = np.array([r["total_street_length_m"] for r in s["synthesized_rows"]])
         ratios = [np.nanmean(length[t]) / real_length[t].mean() for t in thirds]
+        rho = spearmanr(length, real_length, nan_policy="omit").statistic
         print(f"| {Path(path).name} | " + " | ".join(f"{s[f'w1_{m}']:.3f}" for m in PAPER_METRICS) + " | "
-              + " | ".join(f"{r:.2f}" for r in ratios) + " |")
+              + " | ".join(f"{r:.2f}" for r in ratios) + f" | {rho:.2f} |")
     print("\nreal mean length per third (m): " + ", ".join(f"{real_length[t].mean():.0f}" for t in thirds))
 
 
