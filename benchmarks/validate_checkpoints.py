@@ -51,7 +51,8 @@ def main(argv=None) -> int:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--by-statistic", action="store_true",
                         help="also W1/sigma of each of the five statistics, and street length against the real "
-                             "on the tiles whose real length is in its lower, middle and upper third")
+                             "on the tiles whose real length is in its lower, middle and upper third, and their rank "
+                             "correlation tile by tile")
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
