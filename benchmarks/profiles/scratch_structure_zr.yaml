@@ -5,8 +5,9 @@
 # straight strokes along the axes. Turned from step 16,000 the structure recipe kept its grids
 # (RESULTS, "The rotation round"); from step 0 it was never tried. On the structure runs' encoder
 # (--autoencoder training/scratch_structure_resume.pt); one seed; its rules are "The turned per-street
-# pilot" and "The turned pilot continued" in benchmarks/RESULTS.md (it was not adopted, by 0.01 of
-# circuity at step 12,000; its state is training/scratch_structure_zr_resume.pt).
+# pilot", "The turned pilot continued" and "The turned recipe to its schedule's end" in
+# benchmarks/RESULTS.md (not adopted at 12,000 nor at 20,000; its pick, step 12,000, did not ship;
+# its state at 20,044 is training/scratch_structure_zr_resume.pt).
 extends: scratch_structure_zs.yaml
 name: scratch_structure_zr
 run: runs/scratch_structure_zr
