@@ -23,6 +23,7 @@ from streetlib.train import (
     lsgan_discriminator_loss,
     lsgan_generator_loss,
     read_losses,
+    save_checkpoint,
     train_autoencoder,
     train_cgan,
 )
@@ -353,6 +354,49 @@ def test_the_export_command_writes_what_the_function_writes(trained, tmp_path):
     assert cli["extra"]["machine"] == "test" and cli["extra"]["recipe_sha256"] == direct["extra"]["recipe_sha256"]
     for net in ("encoder", "generator"):
         assert all(torch.equal(cli["models"][net][k], direct["models"][net][k]) for k in direct["models"][net])
+
+
+def _snapshots_of_one_run(gan, directory, shifts):
+    """Copies of the run's last checkpoint at successive steps, G (as export reads it) moved by each shift."""
+    payload = load_checkpoint(gan.last)
+    key = "generator_ema" if "generator_ema" in payload["models"] else "generator"
+    paths = []
+    for i, shift in enumerate(shifts):
+        moved = {k: v + shift if v.is_floating_point() else v for k, v in payload["models"][key].items()}
+        path = directory / f"step_{41 + i:06d}.pt"
+        save_checkpoint(path, {**payload, "step": 41 + i, "models": {**payload["models"], key: moved}})
+        paths.append(path)
+    return payload["models"][key], paths
+
+
+def test_an_averaged_export_ships_the_mean_of_the_snapshots_g(trained, tmp_path):
+    from streetlib.synthesize import load_synthesizer
+
+    profile, _, gan = trained
+    weights, paths = _snapshots_of_one_run(gan, tmp_path, (0.0, 0.5, 1.0))
+    shipped = torch.load(export_model(paths[::-1], tmp_path / "mean.pt"), weights_only=True)
+    for name, tensor in weights.items():
+        if tensor.is_floating_point():
+            torch.testing.assert_close(shipped["models"]["generator"][name].float(), tensor + 0.5, atol=2e-3, rtol=1e-3)
+    assert shipped["extra"]["averaged_steps"] == [41, 42, 43] and shipped["step"] == 43
+    assert shipped["extra"]["validation"] == {}  # no snapshot's score stands for the mean
+    cond = torch.rand(profile.encoding.channels, 32, 32, generator=torch.Generator().manual_seed(0))
+    assert load_synthesizer(tmp_path / "mean.pt").generate(cond, n=1, seed=0).shape[-2:] == (32, 32)
+
+
+def test_averaging_refuses_snapshots_of_two_runs_and_one_snapshot(trained, tmp_path):
+    _, _, gan = trained
+    _, paths = _snapshots_of_one_run(gan, tmp_path, (0.0, 0.5))
+    other = load_checkpoint(paths[1])
+    save_checkpoint(paths[1], {**other, "config": {**other["config"], "name": "another_run"}})
+    with pytest.raises(StreetlibError, match="one run only"):
+        export_model(paths, tmp_path / "mean.pt")
+    with pytest.raises(StreetlibError, match="at least two snapshots"):
+        export_model(paths[:1], tmp_path / "mean.pt")
+    assert not (tmp_path / "mean.pt").exists()
+    done = subprocess.run([str(Path(sys.executable).parent / "streetlib"), "export", str(paths[0]), str(gan.last),
+                           "--out", str(tmp_path / "cli.pt")], capture_output=True, text=True, timeout=120)
+    assert done.returncode != 0 and "--average" in done.stderr and "Traceback" not in done.stderr
 
 
 @pytest.mark.parametrize("optimizer", [False, True])

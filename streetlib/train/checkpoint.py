@@ -27,7 +27,7 @@ import io
 import pickle
 import random
 import zipfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -254,8 +254,53 @@ def export_resume_state(checkpoint: str | Path, out: str | Path, *, optimizer: b
     return Path(out)
 
 
+def average_snapshots(checkpoints: Sequence[str | Path]) -> dict[str, Any]:
+    """The equal-weight mean of G over snapshots of one cGAN run (Polyak averaging of its weights).
+
+    Each snapshot contributes its moving average of G where it saved one, else its G. Averaging
+    weights makes sense along one run only (two runs' networks are not aligned unit for unit), so
+    the snapshots must share the run's name, seed, architecture and frozen encoder.
+
+    Parameters
+    ----------
+    checkpoints : at least two cGAN checkpoints of one run at different steps, e.g.
+        ``runs/NAME/cgan/snapshots/step_0{17..24}000.pt``
+
+    Returns
+    -------
+    The latest snapshot as a checkpoint dict whose ``models`` are its encoder and the mean G
+    (float32), with ``extra["averaged_steps"]`` and ``extra["averaged_from"]`` (the paths).
+    """
+    if len(checkpoints) < 2:
+        raise StreetlibError("averaging needs at least two snapshots of one run; pass their paths")
+    loaded = sorted(((load_checkpoint(path, kind=CGAN), Path(path)) for path in checkpoints),
+                    key=lambda item: int(item[0]["step"]))
+    latest, latest_path = loaded[-1]
+    steps = [int(payload["step"]) for payload, _ in loaded]
+    if len(set(steps)) < len(steps):
+        raise StreetlibError(f"two of the snapshots to average are at the same step ({steps}); pass each step once")
+    profile = checkpoint_profile(latest, latest_path)
+    encoder = latest["models"]["encoder"]
+    total: dict[str, torch.Tensor] = {}
+    for payload, path in loaded:
+        theirs = checkpoint_profile(payload, path)
+        if (theirs.name, theirs.seed) != (profile.name, profile.seed):
+            raise StreetlibError(
+                f"{path} is from run {theirs.name!r} (seed {theirs.seed}), {latest_path} from {profile.name!r} "
+                f"(seed {profile.seed}): average snapshots of one run only")
+        check_same_architecture(profile, payload, path)
+        if any(not torch.equal(tensor, encoder[name]) for name, tensor in payload["models"]["encoder"].items()):
+            raise StreetlibError(f"{path} holds another encoder than {latest_path}: average snapshots of one run only")
+        models = payload["models"]
+        for name, tensor in models.get("generator_ema", models["generator"]).items():
+            total[name] = total.get(name, 0) + tensor.double()
+    generator = {name: (tensor / len(loaded)).float() for name, tensor in total.items()}
+    extra = {**latest["extra"], "averaged_steps": steps, "averaged_from": [str(path) for _, path in loaded]}
+    return {**latest, "models": {"encoder": encoder, "generator": generator}, "extra": extra}
+
+
 def export_model(
-    checkpoint: str | Path,
+    checkpoint: str | Path | Sequence[str | Path],
     out: str | Path,
     *,
     recipe: str | Path | None = None,
@@ -270,7 +315,9 @@ def export_model(
 
     Parameters
     ----------
-    checkpoint : ``runs/NAME/cgan/best.pt`` or ``last.pt``
+    checkpoint : ``runs/NAME/cgan/best.pt`` or ``last.pt``; or several snapshots of one run, whose
+        G's are averaged (:func:`average_snapshots`; the latest supplies the encoder, step and
+        wall time, and ``extra["averaged_steps"]`` lists the steps)
     out : e.g. ``streetlib/models/world.pt`` (written atomically)
     recipe : the data recipe YAML the model was trained on, recorded by name and SHA-256
     notes : more JSON-able facts to keep in ``extra`` (e.g. the machine it was trained on)
@@ -278,17 +325,33 @@ def export_model(
     import hashlib
     import platform
 
-    payload = load_checkpoint(checkpoint, kind=CGAN)
-    models = payload["models"]
-    generator = models.get("generator_ema", models["generator"])
+    if isinstance(checkpoint, (str, Path)):
+        payload = load_checkpoint(checkpoint, kind=CGAN)
+        models = payload["models"]
+        generator = models.get("generator_ema", models["generator"])
+        weights = "moving average of G" if "generator_ema" in models else "last G"
+        validation = dict(payload["extra"].get("validation", {})) or _validation_row(checkpoint, int(payload["step"]))
+        source: Any = str(checkpoint)
+        averaged: dict[str, Any] = {}
+    else:
+        payload = average_snapshots(checkpoint)
+        models = payload["models"]
+        generator = models["generator"]
+        steps = payload["extra"]["averaged_steps"]
+        weights = f"equal-weight mean of G (its moving average where saved) at {len(steps)} snapshots"
+        validation = {}  # the snapshots' scores are not the mean's
+        source = payload["extra"]["averaged_from"]
+        averaged = {"averaged_steps": steps}
+        checkpoint = source[-1]
 
     profile = checkpoint_profile(payload, checkpoint)
     extra: dict[str, Any] = {
-        "source": str(checkpoint),
+        "source": source,
         "source_step": int(payload["step"]),
         "seconds": float(payload["extra"].get("seconds", 0.0)),
-        "weights": "moving average of G" if "generator_ema" in models else "last G",
-        "validation": dict(payload["extra"].get("validation", {})) or _validation_row(checkpoint, int(payload["step"])),
+        "weights": weights,
+        **averaged,
+        "validation": validation,
         "profile_sha256": hashlib.sha256(yaml.safe_dump(profile_to_dict(profile), sort_keys=True).encode()).hexdigest(),
         "torch": str(torch.__version__),
         # the system and architecture (float results differ between them), not the machine's kernel string
