@@ -53,6 +53,9 @@ def main(argv=None) -> int:
                         help="also W1/sigma of each of the five statistics, and street length against the real "
                              "on the tiles whose real length is in its lower, middle and upper third, and their rank "
                              "correlation tile by tile")
+    parser.add_argument("--by-area", action="store_true",
+                        help="also junctions and street length per tile against the real, area by area (e.g. with "
+                             "--split train: how well a model fits the cities it was trained on)")
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
@@ -64,30 +67,36 @@ def main(argv=None) -> int:
     torch.set_num_threads(args.threads)
     manifest = load_manifest(args.data)
     ids = tile_ids(manifest, args.split)
-    tiles = [read_tile(args.data, i, manifest) for i in spread(ids, args.tiles)]
+    chosen = spread(ids, args.tiles)
+    tiles = [read_tile(args.data, i, manifest) for i in chosen]
     real = [raster_scores(t.streets, t, seed=args.seed + i) for i, t in enumerate(tiles)]
+    area_of = {record["id"]: record["area"] for record in manifest["tiles"]}
+    areas = [area_of[i] for i in chosen]
     rows = []
     for path in args.checkpoints:
         synth = load_as_asked(path, args.encoder_output_padding)
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
-    print("| checkpoint | step | score | KS | explained share | junctions per tile | largest piece | dead ends / real |"
-          " streets on water | street share of parkland | of residential |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| checkpoint | step | score | KS | explained share | junctions per tile | tiles without a junction |"
+          " largest piece | dead ends / real | streets on water | street share of parkland | of residential |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     eligible = [r for r in rows if r[2]["explained_share"] >= args.min_explained]
     best = min(eligible or rows, key=lambda r: r[2]["score"])
     for path, _, s in rows:
         step = int(torch.load(path, weights_only=True, map_location="cpu")["step"])
         mark = " **chosen**" if path == best[0] else ""
         print(f"| {Path(path).name}{mark} | {step} | {s['score']:.3f} | {s['ks']:.3f} | {s['explained_share']:.3f} | "
-              f"{s['synthesized_mean_intersection_count']:.1f} | "
+              f"{s['synthesized_mean_intersection_count']:.1f} | {s['junction_free_share']:.3f} | "
               f"{s['largest_piece_median']:.2f} | {s['dead_end_ratio']:.2f} | {s['water_share_of_streets']:.4f} | "
               f"{s['street_share_parkland']:.3f} | {s['street_share_residential']:.3f} |")
     print(f"\nchosen: {best[0]} (lowest score with explained share >= {args.min_explained}); real junctions per "
-          f"tile {rows[0][2]['real_mean_intersection_count']:.1f}")
+          f"tile {rows[0][2]['real_mean_intersection_count']:.1f}, tiles without a junction "
+          f"{rows[0][2]['real_junction_free_share']:.3f}")
     if args.by_statistic:
         print_by_statistic(rows, real)
+    if args.by_area:
+        print_by_area(rows, real, areas)
     return 0
 
 
@@ -113,6 +122,26 @@ def print_by_statistic(rows, real) -> None:
         print(f"| {Path(path).name} | " + " | ".join(f"{s[f'w1_{m}']:.3f}" for m in PAPER_METRICS) + " | "
               + " | ".join(f"{r:.2f}" for r in ratios) + f" | {rho:.2f} |")
     print("\nreal mean length per third (m): " + ", ".join(f"{real_length[t].mean():.0f}" for t in thirds))
+
+
+def print_by_area(rows, real, areas) -> None:
+    """Junctions and street length per tile over the real, over all tiles and area by area
+    (most tiles first), one layout per tile."""
+    import numpy as np
+
+    names = sorted(set(areas), key=lambda a: (-areas.count(a), a))
+    where = {name: np.array([a == name for a in areas]) for name in ["all", *names]}
+    where["all"] = np.ones(len(areas), bool)
+    print("\n| checkpoint | measure | " + " | ".join(f"{n} ({where[n].sum()})" for n in where) + " |")
+    print("| --- | --- |" + " ---: |" * len(where))
+    for metric, label in (("intersection_count", "junctions / real"), ("total_street_length_m", "length / real")):
+        truth = np.array([r[metric] for r in real], float)
+        print(f"| real | {label.split(' /')[0]} per tile | " + " | ".join(f"{truth[m].mean():.1f}" if metric[0] == "i"
+              else f"{truth[m].mean():.0f}" for m in where.values()) + " |")
+        for path, _, s in rows:
+            drawn = np.array([r.get(metric, np.nan) for r in s["synthesized_rows"]], float)
+            print(f"| {Path(path).name} | {label} | " + " | ".join(
+                f"{np.nanmean(drawn[m]) / truth[m].mean():.2f}" if truth[m].mean() else "-" for m in where.values()) + " |")
 
 
 if __name__ == "__main__":

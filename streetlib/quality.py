@@ -195,7 +195,8 @@ def validation_score(
     ``ks`` (mean KS statistic), per metric ``w1_<metric>``, ``ks_<metric>``,
     ``synthesized_mean_<metric>``; ``largest_piece_median`` (median share of a
     layout's street length in its largest connected piece) and ``dead_end_ratio``
-    (synthesized over real mean dead-end share); ``explained_share`` (mean over the layouts, see
+    (synthesized over real mean dead-end share); ``junction_free_share`` and
+    ``real_junction_free_share`` (:func:`junction_free_share`); ``explained_share`` (mean over the layouts, see
     :func:`raster_scores`); :func:`condition_shares` of the
     synthesized and (prefix ``real_``) the real set; ``real_rows`` and
     ``synthesized_rows`` (per layout).
@@ -221,6 +222,19 @@ def validation_score(
         return _summary(compare_sets(list(real_rows), rows), list(real_rows), rows, synth_counts, real_counts)
 
 
+def junction_free_share(rows: Sequence[dict[str, float]]) -> float:
+    """Share of layouts without a junction: no street, or only open strokes (connectivity index, the
+    mean degree of the simplified graph, at most 1.05). A lone curve across a tile where the real one
+    holds a small network is the failure it counts.
+
+    >>> junction_free_share([{"connectivity_index": 1.0}, {"connectivity_index": 2.4},
+    ...                      {"connectivity_index": float("nan")}, {"connectivity_index": 1.8}])
+    0.5
+    """
+    ci = np.array([r.get("connectivity_index", math.nan) for r in rows], float)
+    return float(np.mean(np.nan_to_num(ci, nan=0.0) <= 1.05)) if len(ci) else math.nan
+
+
 def _summary(table, real_rows, rows, synth_counts, real_counts) -> dict[str, Any]:
     out: dict[str, Any] = {
         "score": float(np.nanmean(table.loc[list(PAPER_METRICS), "wasserstein_normalised"])),
@@ -234,6 +248,8 @@ def _summary(table, real_rows, rows, synth_counts, real_counts) -> dict[str, Any
     out["explained_share"] = float(np.nanmean([r["explained_share"] for r in rows])) if rows else math.nan
     pieces = [r["largest_component_length_share"] for r in rows]
     out["largest_piece_median"] = float(np.nanmedian(pieces)) if np.isfinite(pieces).any() else math.nan
+    out["junction_free_share"] = junction_free_share(rows)
+    out["real_junction_free_share"] = junction_free_share(real_rows)
     real_dead = np.nanmean([r["dead_end_share"] for r in real_rows])
     out["dead_end_ratio"] = float(np.nanmean([r["dead_end_share"] for r in rows]) / real_dead) if real_dead else math.nan
     out.update(condition_shares(synth_counts))

@@ -33,6 +33,18 @@ def test_a_model_that_draws_the_real_streets_scores_zero_and_others_do_not(tiles
     assert perfect["water_share_of_streets"] == perfect["real_water_share_of_streets"]
 
 
+def test_lone_strokes_count_as_tiles_without_a_junction(tiles):
+    def lone_stroke(tile):
+        out = np.zeros_like(tile.streets)
+        out[len(out) // 2, 4:-4] = 255  # one street, no junction
+        return out
+
+    lone = validation_score(Copies(lone_stroke), tiles)
+    grid = validation_score(Copies(lambda t: _grid(t.streets.shape, 16)), tiles)
+    assert lone["junction_free_share"] == 1.0 and grid["junction_free_share"] == 0.0
+    assert lone["real_junction_free_share"] == grid["real_junction_free_share"] < 1.0
+
+
 def _grid(shape, spacing):
     out = np.zeros(shape, np.uint8)
     out[::spacing] = 255
