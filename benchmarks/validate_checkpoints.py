@@ -125,9 +125,11 @@ def print_by_statistic(rows, real) -> None:
 
 
 def print_by_area(rows, real, areas) -> None:
-    """Junctions and street length per tile over the real, over all tiles and area by area
-    (most tiles first), one layout per tile."""
+    """Junctions and street length per tile over the real, and the share of tiles without a junction,
+    over all tiles and area by area (most tiles first), one layout per tile."""
     import numpy as np
+
+    from streetlib.quality import junction_free_share
 
     names = sorted(set(areas), key=lambda a: (-areas.count(a), a))
     where = {name: np.array([a == name for a in areas]) for name in ["all", *names]}
@@ -142,6 +144,9 @@ def print_by_area(rows, real, areas) -> None:
             drawn = np.array([r.get(metric, np.nan) for r in s["synthesized_rows"]], float)
             print(f"| {Path(path).name} | {label} | " + " | ".join(
                 f"{np.nanmean(drawn[m]) / truth[m].mean():.2f}" if truth[m].mean() else "-" for m in where.values()) + " |")
+    for name, layouts in [("real", real)] + [(Path(path).name, s["synthesized_rows"]) for path, _, s in rows]:
+        print(f"| {name} | tiles without a junction | " + " | ".join(
+            f"{junction_free_share([layouts[i] for i in np.flatnonzero(m)]):.2f}" for m in where.values()) + " |")
 
 
 if __name__ == "__main__":
