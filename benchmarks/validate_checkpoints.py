@@ -125,11 +125,11 @@ def print_by_statistic(rows, real) -> None:
 
 
 def print_by_area(rows, real, areas) -> None:
-    """Junctions and street length per tile over the real, and the share of tiles without a junction,
-    over all tiles and area by area (most tiles first), one layout per tile."""
+    """Junctions and street length per tile over the real, the validation score, and the share of
+    tiles without a junction, over all tiles and area by area (most tiles first), one layout per tile."""
     import numpy as np
 
-    from streetlib.quality import junction_free_share
+    from streetlib.quality import junction_free_share, set_score
 
     names = sorted(set(areas), key=lambda a: (-areas.count(a), a))
     where = {name: np.array([a == name for a in areas]) for name in ["all", *names]}
@@ -144,6 +144,11 @@ def print_by_area(rows, real, areas) -> None:
             drawn = np.array([r.get(metric, np.nan) for r in s["synthesized_rows"]], float)
             print(f"| {Path(path).name} | {label} | " + " | ".join(
                 f"{np.nanmean(drawn[m]) / truth[m].mean():.2f}" if truth[m].mean() else "-" for m in where.values()) + " |")
+    for path, _, s in rows:  # each area's real tiles set the scale (σ) its distances are measured in
+        layouts = s["synthesized_rows"]
+        per_area = [set_score([real[i] for i in np.flatnonzero(m)], [layouts[i] for i in np.flatnonzero(m)])
+                    for m in where.values()]
+        print(f"| {Path(path).name} | score | " + " | ".join(f"{v:.3f}" for v in per_area) + " |")
     for name, layouts in [("real", real)] + [(Path(path).name, s["synthesized_rows"]) for path, _, s in rows]:
         print(f"| {name} | tiles without a junction | " + " | ".join(
             f"{junction_free_share([layouts[i] for i in np.flatnonzero(m)]):.2f}" for m in where.values()) + " |")

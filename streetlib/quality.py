@@ -235,9 +235,24 @@ def junction_free_share(rows: Sequence[dict[str, float]]) -> float:
     return float(np.mean(np.nan_to_num(ci, nan=0.0) <= 1.05)) if len(ci) else math.nan
 
 
+def set_score(real_rows: Sequence[dict[str, float]], rows: Sequence[dict[str, float]]) -> float:
+    """The validation score of layouts ``rows`` against ``real_rows`` (:func:`raster_scores` each):
+    the mean over the paper's five statistics of the Wasserstein-1 distance over the real set's
+    standard deviation. 0 is the real set itself; lower is closer."""
+    from streetlib.metrics import compare_sets
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a set without streets has NaN metrics, not errors
+        return _score_of(compare_sets(list(real_rows), list(rows)))
+
+
+def _score_of(table) -> float:
+    return float(np.nanmean(table.loc[list(PAPER_METRICS), "wasserstein_normalised"]))
+
+
 def _summary(table, real_rows, rows, synth_counts, real_counts) -> dict[str, Any]:
     out: dict[str, Any] = {
-        "score": float(np.nanmean(table.loc[list(PAPER_METRICS), "wasserstein_normalised"])),
+        "score": _score_of(table),
         "ks": float(np.nanmean(table.loc[list(PAPER_METRICS), "ks_statistic"])),
     }
     for metric in PAPER_METRICS:

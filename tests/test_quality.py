@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from synthesis_fixtures import make_dataset, make_tile
 
-from streetlib.quality import street_agreement, validation_score
+from streetlib.quality import set_score, street_agreement, validation_score
 from streetlib.tileset import iter_tiles
 
 
@@ -30,6 +30,9 @@ def test_a_model_that_draws_the_real_streets_scores_zero_and_others_do_not(tiles
     shifted = validation_score(Copies(lambda t: make_tile(int(t.id[1:]) + 50).streets), tiles)
     dense = validation_score(Copies(lambda t: _grid(t.streets.shape, 4)), tiles)  # far denser than any real tile
     assert 0 < shifted["score"] < dense["score"]
+    # the score of any subset of tiles (one area's, say) is the same measure on those rows
+    assert set_score(shifted["real_rows"], shifted["synthesized_rows"]) == pytest.approx(shifted["score"])
+    assert set_score(shifted["real_rows"][:5], shifted["real_rows"][:5]) == pytest.approx(0.0, abs=1e-12)
     assert perfect["water_share_of_streets"] == perfect["real_water_share_of_streets"]
 
 
