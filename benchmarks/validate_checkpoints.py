@@ -144,14 +144,18 @@ def print_by_area(rows, real, areas) -> None:
             drawn = np.array([r.get(metric, np.nan) for r in s["synthesized_rows"]], float)
             print(f"| {Path(path).name} | {label} | " + " | ".join(
                 f"{np.nanmean(drawn[m]) / truth[m].mean():.2f}" if truth[m].mean() else "-" for m in where.values()) + " |")
+    balanced = {}
     for path, _, s in rows:  # each area's real tiles set the scale (σ) its distances are measured in
         layouts = s["synthesized_rows"]
         per_area = [set_score([real[i] for i in np.flatnonzero(m)], [layouts[i] for i in np.flatnonzero(m)])
                     for m in where.values()]
+        balanced[path] = float(np.mean(per_area[1:]))
         print(f"| {Path(path).name} | score | " + " | ".join(f"{v:.3f}" for v in per_area) + " |")
     for name, layouts in [("real", real)] + [(Path(path).name, s["synthesized_rows"]) for path, _, s in rows]:
         print(f"| {name} | tiles without a junction | " + " | ".join(
             f"{junction_free_share([layouts[i] for i in np.flatnonzero(m)]):.2f}" for m in where.values()) + " |")
+    print("\narea-balanced score (the mean of the areas' scores, each area weighing the same): " + ", ".join(
+        f"{Path(path).name} {score:.3f}" for path, score in balanced.items()))
 
 
 if __name__ == "__main__":
