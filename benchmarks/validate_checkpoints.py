@@ -54,8 +54,10 @@ def main(argv=None) -> int:
                              "on the tiles whose real length is in its lower, middle and upper third, and their rank "
                              "correlation tile by tile")
     parser.add_argument("--by-area", action="store_true",
-                        help="also junctions and street length per tile against the real, area by area (e.g. with "
-                             "--split train: how well a model fits the cities it was trained on)")
+                        help="also, area by area, junctions and street length per tile against the real, the score "
+                             "against the area's own real tiles, the tiles without a junction, and the area-balanced "
+                             "score (the mean of the areas' scores); with --split train: how well a model fits the "
+                             "cities it was trained on")
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
@@ -132,8 +134,7 @@ def print_by_area(rows, real, areas) -> None:
     from streetlib.quality import junction_free_share, set_score
 
     names = sorted(set(areas), key=lambda a: (-areas.count(a), a))
-    where = {name: np.array([a == name for a in areas]) for name in ["all", *names]}
-    where["all"] = np.ones(len(areas), bool)
+    where = {"all": np.ones(len(areas), bool), **{name: np.array([a == name for a in areas]) for name in names}}
     print("\n| checkpoint | measure | " + " | ".join(f"{n} ({where[n].sum()})" for n in where) + " |")
     print("| --- | --- |" + " ---: |" * len(where))
     for metric, label in (("intersection_count", "junctions / real"), ("total_street_length_m", "length / real")):

@@ -15,7 +15,7 @@ Modules, one concern each:
   checkpoint cadence, stop flag), :class:`TrainResult`, learning-rate schedules
 - :mod:`~streetlib.train.data`: batches as a pure function of (seed, step)
 - :mod:`~streetlib.train.checkpoint`: the checkpoint format, atomic saves,
-  ``weights_only`` loads, architecture checks, :func:`export_model`
+  ``weights_only`` loads, architecture checks, :func:`export_model`, :func:`average_snapshots`
 - :mod:`~streetlib.train.distributed`: ``torchrun`` / DistributedDataParallel
 
 Run directory (``Profile.run``, default ``runs/<profile name>``): one folder per
@@ -34,8 +34,8 @@ from streetlib.train.checkpoint import (
     AUTOENCODER,
     CGAN,
     CHECKPOINT_FORMAT,
-    checkpoint_profile,
     average_snapshots,
+    checkpoint_profile,
     export_model,
     export_resume_state,
     freeze,
