@@ -58,6 +58,9 @@ def main(argv=None) -> int:
                              "against the area's own real tiles, the tiles without a junction, and the area-balanced "
                              "score (the mean of the areas' scores); with --split train: how well a model fits the "
                              "cities it was trained on")
+    parser.add_argument("--sheet", metavar="PNG", help="with --by-area: a figure (PNG and PDF) of one tile per area "
+                        "(the eight areas with the most tiles, the tile nearest the area's median real street length): "
+                        "the real streets and each checkpoint's layout, the one the scores read")
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
@@ -88,7 +91,7 @@ def main(argv=None) -> int:
     for path, _, s in rows:
         step = int(torch.load(path, weights_only=True, map_location="cpu")["step"])
         mark = " **chosen**" if path == best[0] else ""
-        print(f"| {Path(path).name}{mark} | {step} | {s['score']:.3f} | {s['ks']:.3f} | {s['explained_share']:.3f} | "
+        print(f"| {label(path)}{mark} | {step} | {s['score']:.3f} | {s['ks']:.3f} | {s['explained_share']:.3f} | "
               f"{s['synthesized_mean_intersection_count']:.1f} | {s['junction_free_share']:.3f} | "
               f"{s['largest_piece_median']:.2f} | {s['dead_end_ratio']:.2f} | {s['water_share_of_streets']:.4f} | "
               f"{s['street_share_parkland']:.3f} | {s['street_share_residential']:.3f} |")
@@ -99,6 +102,8 @@ def main(argv=None) -> int:
         print_by_statistic(rows, real)
     if args.by_area:
         print_by_area(rows, real, areas)
+        if args.sheet:
+            print("sheet: " + ", ".join(str(p) for p in area_sheet(rows, tiles, real, areas, args.seed, args.sheet)))
     return 0
 
 
@@ -121,7 +126,7 @@ def print_by_statistic(rows, real) -> None:
         length = np.array([r["total_street_length_m"] for r in s["synthesized_rows"]])
         ratios = [np.nanmean(length[t]) / real_length[t].mean() for t in thirds]
         rho = spearmanr(length, real_length, nan_policy="omit").statistic
-        print(f"| {Path(path).name} | " + " | ".join(f"{s[f'w1_{m}']:.3f}" for m in PAPER_METRICS) + " | "
+        print(f"| {label(path)} | " + " | ".join(f"{s[f'w1_{m}']:.3f}" for m in PAPER_METRICS) + " | "
               + " | ".join(f"{r:.2f}" for r in ratios) + f" | {rho:.2f} |")
     print("\nreal mean length per third (m): " + ", ".join(f"{real_length[t].mean():.0f}" for t in thirds))
 
@@ -137,26 +142,53 @@ def print_by_area(rows, real, areas) -> None:
     where = {"all": np.ones(len(areas), bool), **{name: np.array([a == name for a in areas]) for name in names}}
     print("\n| checkpoint | measure | " + " | ".join(f"{n} ({where[n].sum()})" for n in where) + " |")
     print("| --- | --- |" + " ---: |" * len(where))
-    for metric, label in (("intersection_count", "junctions / real"), ("total_street_length_m", "length / real")):
+    for metric, measure, digits in (("intersection_count", "junctions", 1), ("total_street_length_m", "length", 0)):
         truth = np.array([r[metric] for r in real], float)
-        print(f"| real | {label.split(' /')[0]} per tile | " + " | ".join(f"{truth[m].mean():.1f}" if metric[0] == "i"
-              else f"{truth[m].mean():.0f}" for m in where.values()) + " |")
+        print(f"| real | {measure} per tile | " + " | ".join(f"{truth[m].mean():.{digits}f}" for m in where.values())
+              + " |")
         for path, _, s in rows:
             drawn = np.array([r.get(metric, np.nan) for r in s["synthesized_rows"]], float)
-            print(f"| {Path(path).name} | {label} | " + " | ".join(
+            print(f"| {label(path)} | {measure} / real | " + " | ".join(
                 f"{np.nanmean(drawn[m]) / truth[m].mean():.2f}" if truth[m].mean() else "-" for m in where.values()) + " |")
     balanced = {}
     for path, _, s in rows:  # each area's real tiles set the scale (σ) its distances are measured in
         layouts = s["synthesized_rows"]
         per_area = [set_score([real[i] for i in np.flatnonzero(m)], [layouts[i] for i in np.flatnonzero(m)])
                     for m in where.values()]
-        balanced[path] = float(np.mean(per_area[1:]))
-        print(f"| {Path(path).name} | score | " + " | ".join(f"{v:.3f}" for v in per_area) + " |")
-    for name, layouts in [("real", real)] + [(Path(path).name, s["synthesized_rows"]) for path, _, s in rows]:
+        balanced[path] = float(np.nanmean(per_area[1:]))  # an area without real streets has no scale
+        print(f"| {label(path)} | score | " + " | ".join(f"{v:.3f}" for v in per_area) + " |")
+    for name, layouts in [("real", real)] + [(label(path), s["synthesized_rows"]) for path, _, s in rows]:
         print(f"| {name} | tiles without a junction | " + " | ".join(
             f"{junction_free_share([layouts[i] for i in np.flatnonzero(m)]):.2f}" for m in where.values()) + " |")
     print("\narea-balanced score (the mean of the areas' scores, each area weighing the same): " + ", ".join(
-        f"{Path(path).name} {score:.3f}" for path, score in balanced.items()))
+        f"{label(path)} {score:.3f}" for path, score in balanced.items()))
+
+
+def label(path: str) -> str:
+    """A checkpoint's name for a table or figure: ``RUN STEP`` for a run's snapshot, else the file's name."""
+    parts = Path(path).parts
+    if len(parts) >= 4 and parts[-2] == "snapshots":
+        return f"{parts[-4]} {int(Path(path).stem.split('_')[-1])}"
+    return Path(path).name
+
+
+def area_sheet(rows, tiles, real, areas, seed: int, out: str) -> list[Path]:
+    """One tile per area, real streets beside each checkpoint's layout (drawn with the scores' seeds)."""
+    import numpy as np
+
+    from streetlib.plot import plot_sample_rows, save_figure
+
+    length = np.array([r["total_street_length_m"] for r in real])
+    names = sorted(set(areas), key=lambda a: (-areas.count(a), a))[:8]
+    sheet = []
+    for name in names:
+        members = np.flatnonzero(np.array(areas) == name)
+        i = int(members[np.argmin(np.abs(length[members] - np.median(length[members])))])
+        sheet.append({"label": f"{name} ({real[i]['intersection_count']:.0f} junctions)", "landuse": tiles[i].landuse,
+                      "real": tiles[i].streets,
+                      "samples": np.stack([synth.sample(tiles[i], n=1, seed=seed + i)[0] for _, synth, _ in rows])})
+    fig = plot_sample_rows(sheet, max_samples=len(rows), titles=[label(path) for path, _, _ in rows], per_line=2)
+    return save_figure(fig, out)
 
 
 if __name__ == "__main__":
