@@ -80,7 +80,7 @@ def main(argv=None) -> int:
     rows = []
     for path in args.checkpoints:
         synth = load_as_asked(path, args.encoder_output_padding)
-        s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout)
+        s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout, areas=areas)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
     print("| checkpoint | step | score | KS | explained share | junctions per tile | tiles without a junction |"
@@ -136,7 +136,7 @@ def print_by_area(rows, real, areas) -> None:
     tiles without a junction, over all tiles and area by area (most tiles first), one layout per tile."""
     import numpy as np
 
-    from streetlib.quality import junction_free_share, set_score
+    from streetlib.quality import junction_free_share
 
     names = sorted(set(areas), key=lambda a: (-areas.count(a), a))
     where = {"all": np.ones(len(areas), bool), **{name: np.array([a == name for a in areas]) for name in names}}
@@ -150,18 +150,15 @@ def print_by_area(rows, real, areas) -> None:
             drawn = np.array([r.get(metric, np.nan) for r in s["synthesized_rows"]], float)
             print(f"| {label(path)} | {measure} / real | " + " | ".join(
                 f"{np.nanmean(drawn[m]) / truth[m].mean():.2f}" if truth[m].mean() else "-" for m in where.values()) + " |")
-    balanced = {}
     for path, _, s in rows:  # each area's real tiles set the scale (σ) its distances are measured in
-        layouts = s["synthesized_rows"]
-        per_area = [set_score([real[i] for i in np.flatnonzero(m)], [layouts[i] for i in np.flatnonzero(m)])
-                    for m in where.values()]
-        balanced[path] = float(np.nanmean(per_area[1:]))  # an area without real streets has no scale
-        print(f"| {label(path)} | score | " + " | ".join(f"{v:.3f}" for v in per_area) + " |")
+        print(f"| {label(path)} | score | " + " | ".join(f"{v:.3f}" for v in [s["score"]] + [
+            s["area_scores"][name] for name in names]) + " |")
     for name, layouts in [("real", real)] + [(label(path), s["synthesized_rows"]) for path, _, s in rows]:
         print(f"| {name} | tiles without a junction | " + " | ".join(
             f"{junction_free_share([layouts[i] for i in np.flatnonzero(m)]):.2f}" for m in where.values()) + " |")
-    print("\narea-balanced score (the mean of the areas' scores, each area weighing the same): " + ", ".join(
-        f"{label(path)} {score:.3f}" for path, score in balanced.items()))
+    print("\narea-balanced score (the mean of the areas' scores, each area weighing the same; an area without "
+          "real streets has no scale and is left out): " + ", ".join(
+              f"{label(path)} {s['area_balanced_score']:.3f}" for path, _, s in rows))
 
 
 def label(path: str) -> str:

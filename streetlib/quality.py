@@ -176,6 +176,7 @@ def validation_score(
     dropout: float | None = None,
     seed: int = 0,
     real_rows: Sequence[dict[str, float]] | None = None,
+    areas: Sequence[str] | None = None,
     progress: bool = False,
 ) -> dict[str, Any]:
     """A model's layouts for ``tiles`` against their real layouts.
@@ -188,6 +189,9 @@ def validation_score(
     dropout : test-time dropout; ``None``: the rate G was trained with
     real_rows : :func:`raster_scores` of the real tiles, if already computed (they do not
         change between evaluations)
+    areas : each tile's area; adds ``area_scores`` (:func:`area_scores`) and
+        ``area_balanced_score``, their mean, in which each area weighs the same however many tiles
+        it has
 
     Returns
     -------
@@ -219,7 +223,11 @@ def validation_score(
     with warnings.catch_warnings():
         # early in training G may draw nothing: its metrics are NaN, its distances NaN, not errors
         warnings.simplefilter("ignore")
-        return _summary(compare_sets(list(real_rows), rows), list(real_rows), rows, synth_counts, real_counts)
+        out = _summary(compare_sets(list(real_rows), rows), list(real_rows), rows, synth_counts, real_counts)
+        if areas is not None:
+            out["area_scores"] = area_scores(real_rows, rows, areas)
+            out["area_balanced_score"] = float(np.nanmean(list(out["area_scores"].values())))
+        return out
 
 
 def junction_free_share(rows: Sequence[dict[str, float]]) -> float:
@@ -244,6 +252,22 @@ def set_score(real_rows: Sequence[dict[str, float]], rows: Sequence[dict[str, fl
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # a set without streets has NaN metrics, not errors
         return _score_of(compare_sets(list(real_rows), list(rows)))
+
+
+def area_scores(real_rows: Sequence[dict[str, float]], rows: Sequence[dict[str, float]],
+                areas: Sequence[str]) -> dict[str, float]:
+    """:func:`set_score` of each area's layouts against that area's real tiles, by area name.
+
+    ``real_rows`` and ``areas`` hold one entry per tile; ``rows`` the same number of layouts of
+    every tile, tile by tile (as :func:`validation_score` draws them). An area whose real tiles
+    hold no street scores NaN (its real set has no spread to measure in).
+    """
+    per_tile = len(rows) // max(1, len(real_rows))
+    out = {}
+    for name in sorted(set(areas)):
+        tiles = [i for i, area in enumerate(areas) if area == name]
+        out[name] = set_score([real_rows[i] for i in tiles], [rows[i * per_tile + k] for i in tiles for k in range(per_tile)])
+    return out
 
 
 def _score_of(table) -> float:

@@ -33,6 +33,13 @@ def test_a_model_that_draws_the_real_streets_scores_zero_and_others_do_not(tiles
     # the score of any subset of tiles (one area's, say) is the same measure on those rows
     assert set_score(shifted["real_rows"], shifted["synthesized_rows"]) == pytest.approx(shifted["score"])
     assert set_score(shifted["real_rows"][:5], shifted["real_rows"][:5]) == pytest.approx(0.0, abs=1e-12)
+    # areas of unequal size weigh the same: the mean of each area's own score, not the pooled one
+    areas = ["big"] * 7 + ["small"] * 3
+    split = validation_score(Copies(lambda t: make_tile(int(t.id[1:]) + 50).streets), tiles, areas=areas)
+    big = set_score(split["real_rows"][:7], split["synthesized_rows"][:7])
+    small = set_score(split["real_rows"][7:], split["synthesized_rows"][7:])
+    assert split["area_scores"] == pytest.approx({"big": big, "small": small})
+    assert split["area_balanced_score"] == pytest.approx((big + small) / 2)
     assert perfect["water_share_of_streets"] == perfect["real_water_share_of_streets"]
 
 

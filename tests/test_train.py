@@ -184,6 +184,7 @@ def test_validation_during_training_keeps_the_best_and_changes_nothing_else(data
     assert snapshots == ["step_000002.pt", "step_000004.pt", "step_000006.pt"]
     table = read_losses(gan.directory / "validation.csv")
     assert table["step"].tolist() == [3, 6] and table["score"].notna().all()
+    assert {"area_balanced_score", "junction_free_share"} <= set(table.columns)  # each area weighs the same
     # a snapshot of a validated step keeps its scores, one of another step none
     assert load_checkpoint(gan.directory / "snapshots" / "step_000006.pt")["extra"]["validation"]["score"] == \
         pytest.approx(float(table.loc[table["step"] == 6, "score"].iloc[0]), rel=1e-5)

@@ -317,9 +317,12 @@ class Validation:
             raise StreetlibError(f"validate_every: dataset {data} has no tiles in split {profile.loader.select_split!r}")
         picks = np.unique(np.linspace(0, len(ids) - 1, min(profile.loader.validation_tiles, len(ids))).round().astype(int))
         self.tiles = [read_tile(data, ids[int(i)], manifest) for i in picks]
+        area_of = {record["id"]: record["area"] for record in manifest["tiles"]}
+        self.areas = [area_of[ids[int(i)]] for i in picks]
         self.real_rows = [raster_scores(t.streets, t, seed=profile.seed + i) for i, t in enumerate(self.tiles)]
         self.profile = profile
-        self.columns = ["step", "seconds", "score", "ks", "largest_piece_median", "dead_end_ratio",
+        self.columns = ["step", "seconds", "score", "area_balanced_score", "ks", "largest_piece_median",
+                        "junction_free_share", "dead_end_ratio",
                         "water_share_of_streets", "street_share_parkland", "street_share_residential", "explained_share",
                         *(f"{kind}_{m}" for kind in ("w1", "synthesized_mean") for m in PAPER_METRICS)]
         self.log = LossLog(out / "validation.csv", self.columns, resume_step=resume_step)
@@ -329,10 +332,10 @@ class Validation:
         from streetlib.synthesize import Synthesizer
 
         synth = Synthesizer(encoder, generator, self.profile, device, Path("training"))
-        scores = validation_score(synth, self.tiles, seed=self.profile.seed, real_rows=self.real_rows)
+        scores = validation_score(synth, self.tiles, seed=self.profile.seed, real_rows=self.real_rows, areas=self.areas)
         self.log.write({"step": step, "seconds": seconds, **{k: scores.get(k) for k in self.columns[2:]}})
         # plain floats: the best checkpoint holds them and loads with weights_only=True
-        return {k: float(v) for k, v in scores.items() if not k.endswith("_rows")}
+        return {k: float(v) for k, v in scores.items() if isinstance(v, (int, float, np.number))}
 
     def close(self) -> None:
         self.log.close()
