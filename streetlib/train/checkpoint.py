@@ -293,8 +293,11 @@ def average_snapshots(checkpoints: Sequence[str | Path]) -> dict[str, Any]:
             raise StreetlibError(f"{path} holds another encoder than {latest_path}: average snapshots of one run only")
         models = payload["models"]
         for name, tensor in models.get("generator_ema", models["generator"]).items():
-            total[name] = total.get(name, 0) + tensor.double()
-    generator = {name: (tensor / len(loaded)).float() for name, tensor in total.items()}
+            if tensor.is_floating_point():
+                total[name] = total.get(name, 0) + tensor.double()
+    models = latest["models"]
+    generator = {name: (total[name] / len(loaded)).float() if name in total else tensor  # counters: the latest's
+                 for name, tensor in models.get("generator_ema", models["generator"]).items()}
     extra = {**latest["extra"], "averaged_steps": steps, "averaged_from": [str(path) for _, path in loaded]}
     return {**latest, "models": {"encoder": encoder, "generator": generator}, "extra": extra}
 
