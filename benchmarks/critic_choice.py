@@ -24,6 +24,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 
 class Chosen:
@@ -50,7 +51,7 @@ class Chosen:
 
 
 def load_critic(path: str):
-    """The discriminator a training checkpoint saved, in eval mode, and its input blur (px)."""
+    """The discriminator a training checkpoint saved, in eval mode, its input blur (px) and the step."""
     from streetlib.errors import StreetlibError
     from streetlib.nn import define_discriminator
     from streetlib.train.checkpoint import CGAN, checkpoint_profile, freeze, load_checkpoint, load_weights
@@ -61,7 +62,7 @@ def load_critic(path: str):
     profile = checkpoint_profile(payload, path)
     d = define_discriminator(profile.generator_input_channels, profile.discriminator, profile.tile_size_px)
     load_weights(d, payload["models"]["discriminator"], path=path, name="discriminator")
-    return freeze(d), profile.discriminator.input_blur_px
+    return freeze(d), profile.discriminator.input_blur_px, int(payload["step"])
 
 
 def main(argv=None) -> int:
@@ -77,15 +78,13 @@ def main(argv=None) -> int:
 
     import numpy as np
     import torch
+    from validate_checkpoints import label, scored_tiles
 
-    from streetlib.quality import junction_free_share, raster_scores, validation_score
+    from streetlib.quality import junction_free_share, validation_score
     from streetlib.synthesize import load_synthesizer
-    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
 
     torch.set_num_threads(args.threads)
-    manifest = load_manifest(args.data)
-    tiles = [read_tile(args.data, i, manifest) for i in spread(tile_ids(manifest, args.split), args.tiles)]
-    real = [raster_scores(t.streets, t, seed=args.seed + i) for i, t in enumerate(tiles)]
+    tiles, real, _ = scored_tiles(args.data, args.split, args.tiles, args.seed)
 
     print(f"{len(tiles)} tiles of {args.split} in {args.data}, k = {args.k}; real: "
           f"{np.mean([r['intersection_count'] for r in real]):.1f} junctions per tile, "
@@ -95,12 +94,11 @@ def main(argv=None) -> int:
     print("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: |")
     for path in args.checkpoints:
         synth = load_synthesizer(path)
-        critic, blur_px = load_critic(path)
-        step = int(torch.load(path, weights_only=True, map_location="cpu")["step"])
+        critic, blur_px, step = load_critic(path)
         for name, sampler in (("plain", synth), (f"first of {args.k}", Chosen(synth, critic, blur_px, args.k, "first")),
                               (f"critic's choice of {args.k}", Chosen(synth, critic, blur_px, args.k))):
             s = validation_score(sampler, tiles, seed=args.seed, real_rows=real)
-            print(f"| {Path(path).name} | {step} | {name} | {s['score']:.3f} | "
+            print(f"| {label(path)} | {step} | {name} | {s['score']:.3f} | "
                   f"{s['synthesized_mean_intersection_count']:.1f} | {s['junction_free_share']:.3f} | "
                   f"{s['largest_piece_median']:.2f} | {s['dead_end_ratio']:.2f} |", flush=True)
     return 0

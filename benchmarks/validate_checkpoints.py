@@ -39,6 +39,19 @@ def load_as_asked(checkpoint: str, encoder_output_padding: str | None):
     return synth
 
 
+def scored_tiles(data: str, split: str, n: int, seed: int):
+    """``n`` tiles spread over ``split``, the real layouts' scores (as validation draws them, seed
+    ``seed`` + index) and each tile's area: what every checkpoint is scored against."""
+    from streetlib.quality import raster_scores
+    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
+
+    manifest = load_manifest(data)
+    chosen = spread(tile_ids(manifest, split), n)
+    tiles = [read_tile(data, i, manifest) for i in chosen]
+    area_of = {record["id"]: record["area"] for record in manifest["tiles"]}
+    return tiles, [raster_scores(t.streets, t, seed=seed + i) for i, t in enumerate(tiles)], [area_of[i] for i in chosen]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("checkpoints", nargs="+")
@@ -66,21 +79,15 @@ def main(argv=None) -> int:
 
     import torch
 
-    from streetlib.quality import raster_scores, validation_score
-    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
+    from streetlib.quality import validation_score
 
     torch.set_num_threads(args.threads)
-    manifest = load_manifest(args.data)
-    ids = tile_ids(manifest, args.split)
-    chosen = spread(ids, args.tiles)
-    tiles = [read_tile(args.data, i, manifest) for i in chosen]
-    real = [raster_scores(t.streets, t, seed=args.seed + i) for i, t in enumerate(tiles)]
-    area_of = {record["id"]: record["area"] for record in manifest["tiles"]}
-    areas = [area_of[i] for i in chosen]
+    tiles, real, areas = scored_tiles(args.data, args.split, args.tiles, args.seed)
     rows = []
     for path in args.checkpoints:
         synth = load_as_asked(path, args.encoder_output_padding)
-        s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout, areas=areas)
+        s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout,
+                             areas=areas if args.by_area else None)
         rows.append((path, synth, s))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}\n")
     print("| checkpoint | step | score | KS | explained share | junctions per tile | tiles without a junction |"
