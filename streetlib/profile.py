@@ -201,6 +201,9 @@ class Phase:
     # cGAN only: weight of pix2pixHD's feature matching in L_G (L1 between D's activations on the real tile and on
     # G's, every block of every scale); 0 = the paper
     feature_matching_weight: float = 0.0
+    # cGAN only: match each block's per-channel mean over the tile instead of every position (the amount of
+    # what D sees, not where: per position an empty tile costs less than a real layout moved by 32 px)
+    feature_matching_pool: bool = False
     # cGAN only: weight of the diversity-sensitive term (Yang et al. 2019): L_G -= weight * min(mean |G(F, z1) -
     # G(F, z2)| / mean |z1 - z2|, diversity_cap); needs generator.latent_channels > 0; 0 = off
     diversity_weight: float = 0.0

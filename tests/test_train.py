@@ -485,7 +485,7 @@ def test_a_network_with_new_parts_starts_from_a_trained_one_at_its_step(trained,
         generator=dataclasses.replace(profile.generator, latent_channels=2, condition_bands=True),
         discriminator=dataclasses.replace(profile.discriminator, scales=2),
         train_cgan=dataclasses.replace(profile.train_cgan, steps=43, feature_matching_weight=1.0,
-                                       diversity_weight=1.0, diversity_cap=0.5),
+                                       feature_matching_pool=True, diversity_weight=1.0, diversity_cap=0.5),
     )
     result = train_cgan(bigger, init_from=gan.last, progress=False)
     losses = read_losses(result.losses)

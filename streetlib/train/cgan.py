@@ -243,6 +243,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                            cldice_weight=phase.cldice_weight, input_noise=profile.discriminator.input_noise,
                            input_blur_px=profile.discriminator.input_blur_px,
                            feature_matching_weight=phase.feature_matching_weight,
+                           feature_matching_pool=phase.feature_matching_pool,
                            diversity_weight=phase.diversity_weight, diversity_cap=phase.diversity_cap,
                            diversity_per_street=phase.diversity_per_street,
                            density_weight=phase.density_weight, density_cell_px=phase.density_cell_px,
@@ -371,6 +372,7 @@ def cgan_step(
     input_noise: float = 0.0,
     input_blur_px: float = 0.0,
     feature_matching_weight: float = 0.0,
+    feature_matching_pool: bool = False,
     diversity_weight: float = 0.0,
     diversity_cap: float = 0.5,
     diversity_per_street: bool = False,
@@ -397,6 +399,7 @@ def cgan_step(
         blurred, a real stroke and G's have the same soft profile, so D must judge the layout
     feature_matching_weight : weight of L1 between D's activations on the real tile and on G's
         (:func:`streetlib.train.losses.feature_matching_loss`; 0 = the paper)
+    feature_matching_pool : match each block's per-channel means over the tile instead of every position
     diversity_weight, diversity_cap : the diversity-sensitive term: L_G -= weight *
         min(mean |G(F, z1) - G(F, z2)| / mean |z1 - z2|, cap), on the first half of the batch with
         a second latent code (G needs one; 0 = off). Without it a conditional G learns to ignore z
@@ -453,7 +456,7 @@ def cgan_step(
         loss_g = loss_g + cldice_weight * topology
         out["cldice"] = topology.detach()
     if feature_matching_weight > 0:
-        matching = feature_matching_loss([kept for _, kept in scales])
+        matching = feature_matching_loss([kept for _, kept in scales], pool=feature_matching_pool)
         loss_g = loss_g + feature_matching_weight * matching
         out["feature_matching"] = matching.detach()
     if density_weight > 0:

@@ -30,19 +30,35 @@ def lsgan_generator_loss(d_fake: torch.Tensor) -> torch.Tensor:
 # --------------------------------------------------------------------------- optional terms, not the paper's
 
 
-def feature_matching_loss(activations: list[list[torch.Tensor]]) -> torch.Tensor:
+def feature_matching_loss(activations: list[list[torch.Tensor]], *, pool: bool = False) -> torch.Tensor:
     """pix2pixHD's feature matching: mean over scales and blocks of L1(D's activation on G's tile, on the real).
 
     Parameters
     ----------
-    activations : per scale, D's block outputs on the batch [real; fake] (real first, equal halves)
+    activations : per scale, D's block outputs (B, C, h, w) on the batch [real; fake] (real first, equal halves)
+    pool : compare each tile's per-channel means over (h, w) instead of each position: how much of
+        what D sees the tile holds, not where. Per position, a real layout moved by 32 px costs more
+        than an empty tile (benchmarks/RESULTS.md "What L_G charges for a misplaced street"), so a G
+        unsure where a street goes is paid to leave it out.
 
     Returns
     -------
     scalar float tensor, >= 0; no gradient reaches the real half. A G that matches D's statistics of
     real tiles at every layer cannot win by exploiting one feature, which steadies GAN training.
+
+    Examples
+    --------
+    >>> real, moved = torch.zeros(1, 1, 4, 4), torch.zeros(1, 1, 4, 4)
+    >>> real[..., 0, 0], moved[..., 3, 3] = 1.0, 1.0
+    >>> round(feature_matching_loss([[torch.cat([real, moved])]]).item(), 3)
+    0.125
+    >>> feature_matching_loss([[torch.cat([real, moved])]], pool=True).item()
+    0.0
     """
-    terms = [torch.mean(torch.abs(fake.float() - real.detach().float()))
+    def summary(a: torch.Tensor) -> torch.Tensor:
+        return a.float().mean(dim=(2, 3)) if pool else a.float()
+
+    terms = [torch.mean(torch.abs(summary(fake) - summary(real.detach())))
              for scale in activations for real, fake in (a.chunk(2) for a in scale)]
     return torch.stack(terms).mean()
 
