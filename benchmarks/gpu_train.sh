@@ -8,11 +8,11 @@
 set -euo pipefail
 PACK=${PACK:-build/world_model.npz}
 WHEELS=${WHEELS:-build/wheels}
-# by default the per-street recipe with the whole tile's street share, the run that fits the
+# by default the per-street recipe with feature matching on tile means, the recipe that fits the
 # training cities best, from its state (carried over sessions since 2026-12-24); INIT= trains
 # PROFILE from step 0 on AUTOENCODER's encoder instead
-PROFILE=${PROFILE:-benchmarks/profiles/scratch_structure_zt.yaml}
-INIT=${INIT-training/scratch_structure_zt_resume.pt}
+PROFILE=${PROFILE:-benchmarks/profiles/scratch_structure_zp.yaml}
+INIT=${INIT-training/scratch_structure_zp_resume.pt}
 AUTOENCODER=${AUTOENCODER-training/scratch_structure_resume.pt}
 RUN=${RUN:-runs/gpu}
 MINUTES=${MINUTES:-8}
