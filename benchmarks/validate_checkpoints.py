@@ -43,13 +43,12 @@ def scored_tiles(data: str, split: str, n: int, seed: int):
     """``n`` tiles spread over ``split``, the real layouts' scores (as validation draws them, seed
     ``seed`` + index) and each tile's area: what every checkpoint is scored against."""
     from streetlib.quality import raster_scores
-    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
+    from streetlib.tileset import load_manifest, read_tile, spread, tile_areas, tile_ids
 
     manifest = load_manifest(data)
     chosen = spread(tile_ids(manifest, split), n)
     tiles = [read_tile(data, i, manifest) for i in chosen]
-    area_of = {record["id"]: record["area"] for record in manifest["tiles"]}
-    return tiles, [raster_scores(t.streets, t, seed=seed + i) for i, t in enumerate(tiles)], [area_of[i] for i in chosen]
+    return tiles, [raster_scores(t.streets, t, seed=seed + i) for i, t in enumerate(tiles)], tile_areas(manifest, chosen)
 
 
 def main(argv=None) -> int:
@@ -145,7 +144,7 @@ def print_by_area(rows, real, areas) -> None:
 
     from streetlib.quality import junction_free_share
 
-    names = sorted(set(areas), key=lambda a: (-areas.count(a), a))
+    names = areas_by_size(areas)
     where = {"all": np.ones(len(areas), bool), **{name: np.array([a == name for a in areas]) for name in names}}
     print("\n| checkpoint | measure | " + " | ".join(f"{n} ({where[n].sum()})" for n in where) + " |")
     print("| --- | --- |" + " ---: |" * len(where))
@@ -168,6 +167,11 @@ def print_by_area(rows, real, areas) -> None:
               f"{label(path)} {s['area_balanced_score']:.3f}" for path, _, s in rows))
 
 
+def areas_by_size(areas: list[str]) -> list[str]:
+    """The distinct areas, most tiles first (ties by name)."""
+    return sorted(set(areas), key=lambda a: (-areas.count(a), a))
+
+
 def label(path: str) -> str:
     """A checkpoint's name for a table or figure: ``RUN STEP`` for a run's snapshot, else the file's name."""
     parts = Path(path).parts
@@ -183,7 +187,7 @@ def area_sheet(rows, tiles, real, areas, seed: int, out: str) -> list[Path]:
     from streetlib.plot import plot_sample_rows, save_figure
 
     length = np.array([r["total_street_length_m"] for r in real])
-    names = sorted(set(areas), key=lambda a: (-areas.count(a), a))[:8]
+    names = areas_by_size(areas)[:8]
     sheet = []
     for name in names:
         members = np.flatnonzero(np.array(areas) == name)

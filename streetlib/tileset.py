@@ -125,6 +125,17 @@ def tile_ids(manifest: dict[str, Any], split: str | None = None, *, min_landuse_
     ]
 
 
+def tile_areas(manifest: dict[str, Any], ids: Iterable[str]) -> list[str]:
+    """The area (the recipe's city name) of each tile id, in the order given.
+
+    >>> tile_areas({"tiles": [{"id": "a_000_000", "area": "a"}, {"id": "b_000_001", "area": "b"}]},
+    ...            ["b_000_001", "a_000_000"])
+    ['b', 'a']
+    """
+    area_of = {t["id"]: t["area"] for t in manifest["tiles"]}
+    return [area_of[i] for i in ids]
+
+
 def iter_tiles(root: str | Path, split: str | None = None) -> Iterable[TileArrays]:
     """Read every tile of a split, in manifest order."""
     manifest = load_manifest(root)

@@ -310,16 +310,16 @@ class Validation:
     def __init__(self, profile: Profile, data: Path, out: Path, *, resume_step: int | None):
         from streetlib.metrics import PAPER_METRICS
         from streetlib.quality import raster_scores
-        from streetlib.tileset import read_tile, tile_ids
+        from streetlib.tileset import read_tile, tile_areas, tile_ids
 
         manifest = load_manifest(data)
         ids = tile_ids(manifest, profile.loader.select_split)
         if not ids:
             raise StreetlibError(f"validate_every: dataset {data} has no tiles in split {profile.loader.select_split!r}")
         picks = np.unique(np.linspace(0, len(ids) - 1, min(profile.loader.validation_tiles, len(ids))).round().astype(int))
-        self.tiles = [read_tile(data, ids[int(i)], manifest) for i in picks]
-        area_of = {record["id"]: record["area"] for record in manifest["tiles"]}
-        self.areas = [area_of[ids[int(i)]] for i in picks]
+        chosen = [ids[int(i)] for i in picks]
+        self.tiles = [read_tile(data, i, manifest) for i in chosen]
+        self.areas = tile_areas(manifest, chosen)
         self.real_rows = [raster_scores(t.streets, t, seed=profile.seed + i) for i, t in enumerate(self.tiles)]
         self.profile = profile
         self.columns = ["step", "seconds", "score", "area_balanced_score", "ks", "largest_piece_median",
