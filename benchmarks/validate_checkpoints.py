@@ -51,6 +51,31 @@ def scored_tiles(data: str, split: str, n: int, seed: int):
     return tiles, [raster_scores(t.streets, t, seed=seed + i) for i, t in enumerate(tiles)], tile_areas(manifest, chosen)
 
 
+def asked_shares(tiles, areas, how: str) -> dict[int, float]:
+    """The street share to ask of each tile (by ``id``): its real one (``tile``), or the median of
+    its area's (``area``); shares are of the tile's pixels that are street (> 127)."""
+    import numpy as np
+
+    own = [float(np.mean(t.streets > 127)) for t in tiles]
+    if how == "tile":
+        return {id(t): v for t, v in zip(tiles, own)}
+    median = {a: float(np.median([v for v, b in zip(own, areas) if b == a])) for a in set(areas)}
+    return {id(t): median[a] for t, a in zip(tiles, areas)}
+
+
+class AskedShare:
+    """A synthesizer that asks each tile for the street share ``shares[id(tile)]`` (``--street-share``)."""
+
+    def __init__(self, synth, shares: dict[int, float]):
+        self.synth, self.shares = synth, shares
+
+    def sample(self, tile, **kwargs):
+        return self.synth.sample(tile, street_share=self.shares[id(tile)], **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self.synth, name)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("checkpoints", nargs="+")
@@ -73,6 +98,11 @@ def main(argv=None) -> int:
     parser.add_argument("--sheet", metavar="PNG", help="with --by-area: a figure (PNG and PDF) of one tile per area "
                         "(the eight areas with the most tiles, the tile nearest the area's median real street length): "
                         "the real streets and each checkpoint's layout, the one the scores read")
+    parser.add_argument("--street-share", choices=("none", "area", "tile"), default="none",
+                        help="for models trained with generator.street_share_input: the street share asked of each "
+                             "tile: none (the conditions alone, the default), area (the median real share of the "
+                             "scored tiles of its area: one number per city, as a designer would set it) or tile (its "
+                             "own real share, an upper bound on what the input can do)")
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
@@ -85,6 +115,8 @@ def main(argv=None) -> int:
     rows = []
     for path in args.checkpoints:
         synth = load_as_asked(path, args.encoder_output_padding)
+        if args.street_share != "none":
+            synth = AskedShare(synth, asked_shares(tiles, areas, args.street_share))
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout,
                              areas=areas if args.by_area else None)
         rows.append((path, synth, s))

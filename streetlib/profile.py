@@ -123,6 +123,10 @@ class GeneratorOptions:
     # G (and D) also read the encoded condition bands themselves, averaged over F_s's 8 x 8 px cells, beside F_s:
     # the frozen A drops rare classes and the terrain (benchmarks/feature_probe.py); False = F_s only (the paper)
     condition_bands: bool = False
+    # G (and D) also read the street share asked of the tile (two constant channels beside F_s: the share, and
+    # whether one is asked; streetlib.nn.autoencoder.street_share_channels). Trained on the paired real tile's
+    # share; a designer sets it per region. False = the conditions alone say how much street (the paper)
+    street_share_input: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -215,6 +219,9 @@ class Phase:
     # density_cell_px (streetlib.train.losses.density_loss: how much street, not where); 0 = the paper
     density_weight: float = 0.0
     density_cell_px: int = 16
+    # cGAN only, with generator.street_share_input: the share of items for which G is not told the paired tile's
+    # street share (so that a model asked for none still draws what the conditions say)
+    street_share_dropout: float = 0.5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -289,6 +296,8 @@ class Profile:
                 raise StreetlibError(f"{where}: {phase}: l1, cldice, feature_matching, diversity and density weights must be "
                                      ">= 0, diversity_cap > 0 (at most 1 with diversity_per_street, "
                                      "a share) and density_cell_px >= 1")
+            if not 0 <= p.street_share_dropout <= 1:
+                raise StreetlibError(f"{where}: {phase}.street_share_dropout must be in [0, 1]")
             if not 0 <= p.ema_decay < 1:
                 raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
 
@@ -311,8 +320,10 @@ class Profile:
 
     @property
     def generator_input_channels(self) -> int:
-        """Channels G and D read per cell of F_s: F_s's, plus the encoded bands with ``generator.condition_bands``."""
-        return self.autoencoder.feature_channels + (self.encoding.channels if self.generator.condition_bands else 0)
+        """Channels G and D read per cell of F_s: F_s's, plus the encoded bands with ``generator.condition_bands``,
+        plus two with ``generator.street_share_input``."""
+        return (self.autoencoder.feature_channels + (self.encoding.channels if self.generator.condition_bands else 0)
+                + (2 if self.generator.street_share_input else 0))
 
     def replace(self, **changes: Any) -> Profile:
         return dataclasses.replace(self, **changes)

@@ -319,6 +319,7 @@ def generate_region(
     core_px: int = 512,
     progress: bool = False,
     raw: bool = False,
+    street_share: float | None = None,
 ) -> np.ndarray:
     """One street raster for an encoded region, computed tile by tile (see the module docstring).
 
@@ -333,6 +334,8 @@ def generate_region(
     rate, where, seed : test-time dropout, as :func:`streetlib.synthesize.synthesize`
     core_px : tile core side in pixels (a multiple of ``step_px``): memory, not the result
     raw : return G's float output instead of the rounded raster
+    street_share : share of the region's pixels that should be street (0..1), for an encoder with
+        ``street_share_input``; ``None``: as much as the conditions say
 
     Returns
     -------
@@ -348,7 +351,7 @@ def generate_region(
         encoder_tiles = tile_windows((height, width), core_px, _ceil_to(encoder.radius_px(), step_px))
         features = None
         for wr, wc, cr, cc in encoder_tiles:
-            f = encoder(x[..., wr, wc])
+            f = encoder(x[..., wr, wc]) if street_share is None else encoder(x[..., wr, wc], torch.tensor([street_share]))
             if features is None:
                 features = f.new_zeros((*f.shape[:2], height // feature_scale, width // feature_scale))
             features[..., _scaled(cr, feature_scale), _scaled(cc, feature_scale)] = f[

@@ -102,9 +102,11 @@ class Synthesizer:
         where: str | Sequence[str] = "all",
         seed: int = 0,
         batch_size: int = 8,
+        street_share: float | None = None,
     ) -> np.ndarray:
         """n street rasters for one condition set; see :func:`synthesize`."""
-        raw = self.generate(conditions, n=n, dropout=dropout, where=where, seed=seed, batch_size=batch_size)
+        raw = self.generate(conditions, n=n, dropout=dropout, where=where, seed=seed, batch_size=batch_size,
+                            street_share=street_share)
         return target_to_streets(raw.unsqueeze(1))
 
     @torch.no_grad()
@@ -117,6 +119,7 @@ class Synthesizer:
         where: str | Sequence[str] = "all",
         seed: int = 0,
         batch_size: int = 8,
+        street_share: float | None = None,
     ) -> torch.Tensor:
         """G's raw output for n samples, before rounding to a raster (arguments as :meth:`sample`).
 
@@ -129,7 +132,7 @@ class Synthesizer:
             raise StreetlibError(f"n must be >= 1, got {n}")
         dropout = self.dropout_rate(dropout)
         x = self.encode(conditions).unsqueeze(0).to(self.device)
-        features = self.encoder(x)
+        features = self.encoder(x, None if street_share is None else torch.tensor([float(street_share)]))
         rng = torch.Generator(device=self.device).manual_seed(int(seed))
         out = []
         with self.generator.sampling(dropout, where if dropout > 0 else "none", rng):
@@ -191,6 +194,7 @@ def synthesize(
     seed: int = 0,
     device: str = "cpu",
     batch_size: int = 8,
+    street_share: float | None = None,
 ) -> np.ndarray:
     """Synthesize n street rasters for one condition set, with dropout kept active.
 
@@ -209,13 +213,16 @@ def synthesize(
     seed : seeds the dropout masks; same seed, same samples
     device : ``auto``, ``cpu`` or ``cuda`` (ignored for a loaded Synthesizer)
     batch_size : samples per forward pass (results do not depend on it only when n <= batch_size)
+    street_share : share of the tile's pixels that should be street (0..1), for a model trained
+        with ``generator.street_share_input``; ``None``: as much as the conditions say
 
     Returns
     -------
     uint8 array (n, H, W), 0..255, > 127 = street (the extraction threshold).
     """
     synth = checkpoint if isinstance(checkpoint, Synthesizer) else load_synthesizer(checkpoint, device=device)
-    return synth.sample(conditions, n=n, dropout=dropout, where=where, seed=seed, batch_size=batch_size)
+    return synth.sample(conditions, n=n, dropout=dropout, where=where, seed=seed, batch_size=batch_size,
+                        street_share=street_share)
 
 
 def pairwise_disagreement(samples: np.ndarray, threshold: int = 127) -> float:

@@ -516,6 +516,30 @@ def test_a_network_with_new_parts_starts_from_a_trained_one_at_its_step(trained,
         train_cgan(profile.replace(run=str(tmp_path / "smaller")), init_from=result.last, progress=False)
 
 
+def test_a_street_share_input_reaches_g_and_is_refused_by_a_model_without_one(trained, tmp_path):
+    from streetlib.synthesize import load_synthesizer
+    from streetlib.tileset import load_manifest, read_tile, tile_ids
+
+    profile, _, gan = trained
+    asked = profile.replace(
+        run=str(tmp_path / "asked"),
+        generator=dataclasses.replace(profile.generator, street_share_input=True),
+        train_cgan=dataclasses.replace(profile.train_cgan, steps=43, street_share_dropout=0.5),
+    )
+    result = train_cgan(asked, init_from=gan.last, progress=False)
+    before, after = load_checkpoint(gan.last)["models"], load_checkpoint(result.last)["models"]
+    assert after["generator"]["input.0.weight"].shape[1] == before["generator"]["input.0.weight"].shape[1] + 2
+    synth = load_synthesizer(result.last)
+    tile = read_tile(profile.data, tile_ids(load_manifest(profile.data), "test")[0])
+    untold = synth.generate(tile, n=1, dropout=0.0)
+    assert torch.equal(untold, synth.generate(tile, n=1, dropout=0.0, street_share=None))
+    assert not torch.equal(untold, synth.generate(tile, n=1, dropout=0.0, street_share=0.3))
+    with pytest.raises(StreetlibError, match="share of the tile's pixels, 0..1"):
+        synth.generate(tile, n=1, street_share=30.0)
+    with pytest.raises(StreetlibError, match="not trained with a street share input"):
+        load_synthesizer(gan.last).generate(tile, n=1, street_share=0.3)
+
+
 def test_diversity_term_needs_a_latent_code(data, tmp_path):
     profile = tiny_profile(data, tmp_path / "run")
     with pytest.raises(StreetlibError, match="diversity_weight needs generator.latent_channels"):

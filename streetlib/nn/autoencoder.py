@@ -29,7 +29,9 @@ class Encoder(nn.Module):
 
     With ``append_bands`` (set from a profile's ``generator.condition_bands``; no weights of its
     own) the input bands averaged over each 8 x 8 px cell follow F_s's channels, so that G and D
-    read what A does not keep: (B, feature_channels + C_in, S/8, S/8).
+    read what A does not keep: (B, feature_channels + C_in, S/8, S/8). With ``street_share_input``
+    (``generator.street_share_input``) two more channels follow: the street share asked for
+    (:func:`street_share_channels`).
     """
 
     def __init__(self, in_channels: int, options: AutoencoderOptions):
@@ -41,6 +43,7 @@ class Encoder(nn.Module):
         self.output = nn.Sequential(
             nn.Conv2d(w[-1], options.feature_channels, 3, padding=1, padding_mode=options.output_padding), nn.Tanh())
         self.append_bands = False
+        self.street_share_input = False
 
     @property
     def output_padding(self) -> str:
@@ -51,9 +54,17 @@ class Encoder(nn.Module):
     def output_padding(self, mode: str) -> None:
         self.output[0].padding_mode = mode
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, street_share: torch.Tensor | None = None) -> torch.Tensor:
+        """``street_share``: (B,) share of each tile's pixels that should be street, NaN where none
+        is asked for; ``None``: none for any tile. Only an encoder with ``street_share_input`` takes one."""
         f = self.output(self.res(self.down(self.input(x))))
-        return torch.cat([f, F.avg_pool2d(x, SCALE)], dim=1) if self.append_bands else f
+        f = torch.cat([f, F.avg_pool2d(x, SCALE)], dim=1) if self.append_bands else f
+        if self.street_share_input:
+            return torch.cat([f, street_share_channels(street_share, f)], dim=1)
+        if street_share is not None:
+            raise StreetlibError("this model was not trained with a street share input "
+                                 "(generator.street_share_input); leave street_share out")
+        return f
 
     def radius_px(self) -> int:
         """How far, in input pixels, one element of F_s sees (its receptive field's half-width).
@@ -67,6 +78,46 @@ class Encoder(nn.Module):
             radius += conv.kernel_size[0] // 2 * factor
             factor *= conv.stride[0]
         return radius
+
+
+#: street shares are divided by this before G reads them, so that real tiles' (0.03-0.4) span about 0.1-1.5
+STREET_SHARE_SCALE = 0.25
+
+
+def street_share_channels(street_share: torch.Tensor | None, like: torch.Tensor) -> torch.Tensor:
+    """Two constant channels over ``like``'s cells: the street share asked for (over
+    :data:`STREET_SHARE_SCALE`) and whether one is asked for (1) or left to G (0, the value then 0).
+
+    Parameters
+    ----------
+    street_share : (B,) float, the share of a tile's pixels that should be street (0..1), NaN
+        where none is asked for; ``None``: none for any tile
+    like : (B, C, h, w) tensor whose batch size, cells, dtype and device the channels take
+
+    Returns
+    -------
+    (B, 2, h, w) tensor
+
+    Examples
+    --------
+    >>> import torch
+    >>> c = street_share_channels(torch.tensor([0.1, float("nan")]), torch.zeros(2, 16, 4, 4))
+    >>> tuple(c.shape), [round(v, 6) for v in c[0, :, 0, 0].tolist()], c[1, :, 0, 0].tolist()
+    ((2, 2, 4, 4), [0.4, 1.0], [0.0, 0.0])
+    """
+    b, _, h, w = like.shape
+    if street_share is None:
+        street_share = torch.full((b,), float("nan"))
+    share = torch.as_tensor(street_share, dtype=torch.float32, device=like.device).reshape(-1)
+    if share.numel() == 1 and b > 1:
+        share = share.expand(b)
+    if share.numel() != b:
+        raise StreetlibError(f"street_share holds {share.numel()} values for {b} tiles; give one per tile, or one")
+    asked = ~torch.isnan(share)
+    if bool(((share[asked] < 0) | (share[asked] > 1)).any()):
+        raise StreetlibError(f"street_share must be a share of the tile's pixels, 0..1; got {share[asked].tolist()}")
+    value = torch.where(asked, share / STREET_SHARE_SCALE, torch.zeros_like(share))
+    return torch.stack([value, asked.float()], dim=1)[:, :, None, None].expand(b, 2, h, w).to(like.dtype)
 
 
 class Decoder(nn.Module):

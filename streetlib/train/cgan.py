@@ -46,6 +46,7 @@ from streetlib.train.checkpoint import (
     load_encoder,
     load_matching,
     load_weights,
+    reads_like,
     rng_state,
     save_checkpoint,
     set_rng_state,
@@ -163,7 +164,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                     f"autoencoder {ae_path} was trained with a different {key} than profile {profile.name}; "
                     "train the autoencoder with this profile first"
                 )
-        encoder.append_bands = profile.generator.condition_bands
+        reads_like(encoder, profile)
     encoder.to(device=device, memory_format=fmt)
     generator.to(device=device, memory_format=fmt)
     discriminator.to(device=device, memory_format=fmt)
@@ -247,7 +248,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                            diversity_weight=phase.diversity_weight, diversity_cap=phase.diversity_cap,
                            diversity_per_street=phase.diversity_per_street,
                            density_weight=phase.density_weight, density_cell_px=phase.density_cell_px,
-                           generator_loss=generator_loss)
+                           street_share_dropout=phase.street_share_dropout, generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
         sched_g.step()
         sched_d.step()
@@ -378,6 +379,7 @@ def cgan_step(
     diversity_per_street: bool = False,
     density_weight: float = 0.0,
     density_cell_px: int = 16,
+    street_share_dropout: float = 0.5,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
 ) -> dict[str, torch.Tensor]:
     """One training step of the cGAN: one D step, then one G step (the paper's alternation).
@@ -408,6 +410,8 @@ def cgan_step(
         capped per tile: L_G -= weight * mean over tiles of min(disagreement, cap)
     density_weight, density_cell_px : weight of the street-share term
         (:func:`streetlib.train.losses.density_loss` over cells of ``density_cell_px``; 0 = the paper)
+    street_share_dropout : where the encoder appends the street share asked for
+        (``encoder.street_share_input``), the share of tiles not told their real tile's share
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
         scales, the mean over scales
 
@@ -419,8 +423,13 @@ def cgan_step(
     """
     generator = unwrap(g)
     rich = feature_matching_weight > 0 or getattr(unwrap(d), "coarse", None) is not None
+    share = None
+    if getattr(encoder, "street_share_input", False):
+        share = (real > 0).float().mean(dim=(1, 2, 3))
+        untold = torch.rand(share.shape, device=share.device) < street_share_dropout
+        share = torch.where(untold, torch.full_like(share, float("nan")), share)
     with torch.no_grad(), autocast():
-        features = encoder(cond)
+        features = encoder(cond, share)
         z = generator.draw_latent(features) if diversity_weight > 0 else None
     with autocast():
         fake = g(features) if z is None else g(features, z)

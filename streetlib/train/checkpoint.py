@@ -187,11 +187,18 @@ def set_rng_state(state: Mapping[str, Any]) -> None:
 
 def frozen_encoder(state: Mapping[str, Any], profile: Profile, *, path: str | Path) -> Encoder:
     """The encoder of ``profile`` with a cGAN checkpoint's ``models["encoder"]`` weights, frozen; it appends
-    the encoded bands to F_s where the profile's G reads them (``generator.condition_bands``)."""
+    the encoded bands and the street share asked for to F_s where the profile's G reads them
+    (``generator.condition_bands``, ``generator.street_share_input``)."""
     encoder = define_autoencoder(profile.encoding.channels, profile.autoencoder, profile.tile_size_px).encoder
     load_weights(encoder, state, path=path, name="encoder")
+    return freeze(reads_like(encoder, profile))
+
+
+def reads_like(encoder: Encoder, profile: Profile) -> Encoder:
+    """``encoder``, set to append to F_s what ``profile``'s G reads beside it (no weights)."""
     encoder.append_bands = profile.generator.condition_bands
-    return freeze(encoder)
+    encoder.street_share_input = profile.generator.street_share_input
+    return encoder
 
 
 def load_encoder(checkpoint: str | Path, *, device: torch.device | str = "cpu") -> tuple[Encoder, Profile]:
