@@ -1,0 +1,93 @@
+"""How a model trained with ``generator.street_share_input`` follows the street share it is asked for.
+
+Each checkpoint draws one layout of each of ``--tiles`` tiles of ``--split`` (spread evenly, the
+validation's seeds: ``--seed`` + index) asked nothing, and asked each share of ``--shares``; the
+table gives the street share drawn (pixels > 127) per area, asked against drawn, and, asked each
+tile's own real share, the rank correlation of drawn with real over the tiles. ``--sheet`` draws
+the tile nearest each of the two largest areas' median real share, at every share asked (PNG and
+PDF).
+
+Usage::
+
+    .venv/bin/python benchmarks/street_share_response.py --data data/world_model \
+        --checkpoint runs/scratch_structure_zpk/cgan/snapshots/step_004000.pt --sheet docs/street_share_response.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def drawn_share(synth, tile, seed: int, share: float | None) -> float:
+    import numpy as np
+
+    return float(np.mean(synth.sample(tile, n=1, seed=seed, street_share=share)[0] > 127))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--checkpoint", action="append", required=True)
+    parser.add_argument("--data", required=True)
+    parser.add_argument("--split", default="val")
+    parser.add_argument("--tiles", type=int, default=160)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--shares", type=float, nargs="+", default=[0.05, 0.1, 0.15, 0.2, 0.3])
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--sheet", metavar="PNG", help="a figure (PNG and PDF) of two tiles at every share asked")
+    args = parser.parse_args(argv)
+
+    import numpy as np
+    import torch
+    from scipy.stats import spearmanr
+    from tqdm import tqdm
+
+    from streetlib.plot import plot_sample_rows, save_figure
+    from streetlib.synthesize import load_synthesizer
+    from streetlib.tileset import load_manifest, read_tile, spread, tile_areas, tile_ids
+
+    torch.set_num_threads(args.threads)
+    manifest = load_manifest(args.data)
+    chosen = spread(tile_ids(manifest, args.split), args.tiles)
+    tiles = [read_tile(args.data, i, manifest) for i in chosen]
+    areas = np.array(tile_areas(manifest, chosen))
+    real = np.array([np.mean(t.streets > 127) for t in tiles])
+    names = sorted(set(areas), key=lambda a: -np.sum(areas == a))
+    print(f"{len(tiles)} tiles of {args.split} in {args.data}; street share per tile (mean), one layout per tile\n")
+    print("| checkpoint | asked | " + " | ".join(f"{a} ({np.sum(areas == a)})" for a in names) + " | all |")
+    print("| --- | --- |" + " ---: |" * (len(names) + 1))
+    print("| real | | " + " | ".join(f"{real[areas == a].mean():.3f}" for a in names) + f" | {real.mean():.3f} |")
+    for path in args.checkpoint:
+        synth = load_synthesizer(path)
+        asks = [("nothing", None)] + [(f"{s:g}", s) for s in args.shares]
+        drawn = {}
+        for name, share in tqdm(asks + [("own", None)], desc=Path(path).name, unit="share"):
+            per_tile = [share if name != "own" else float(r) for r in real]
+            drawn[name] = np.array([drawn_share(synth, t, args.seed + i, s)
+                                    for i, (t, s) in enumerate(zip(tiles, per_tile))])
+        for name, values in drawn.items():
+            label = "each tile's own real share" if name == "own" else name
+            print(f"| {Path(path).name} | {label} | " + " | ".join(f"{values[areas == a].mean():.3f}" for a in names)
+                  + f" | {values.mean():.3f} |")
+        rho_own, rho_nothing = spearmanr(drawn["own"], real)[0], spearmanr(drawn["nothing"], real)[0]
+        print(f"\n{Path(path).name}: rank correlation of drawn with real share over the tiles, asked each tile's own "
+              f"{rho_own:.2f}, asked nothing {rho_nothing:.2f}\n")
+        if args.sheet:
+            sheet = []
+            for area in names[:2]:
+                members = np.flatnonzero(areas == area)
+                i = int(members[np.argmin(np.abs(real[members] - np.median(real[members])))])
+                samples = [synth.sample(tiles[i], n=1, seed=args.seed + i, street_share=s)[0] for _, s in asks]
+                sheet.append({"label": f"{area} (real share {real[i]:.2f})", "landuse": tiles[i].landuse,
+                              "real": tiles[i].streets, "samples": np.stack(samples)})
+            fig = plot_sample_rows(sheet, max_samples=len(asks), titles=[f"asked {n}" for n, _ in asks])
+            print("sheet: " + ", ".join(str(p) for p in save_figure(fig, args.sheet)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
