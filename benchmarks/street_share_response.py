@@ -2,7 +2,7 @@
 
 Each checkpoint draws one layout of each of ``--tiles`` tiles of ``--split`` (spread evenly, the
 validation's seeds: ``--seed`` + index) asked nothing, and asked each share of ``--shares``; the
-table gives the street share drawn (pixels > 127) per area, asked against drawn, and, asked each
+table gives the street share drawn (pixels above the scoring threshold) per area, asked against drawn, and, asked each
 tile's own real share, the rank correlation of drawn with real over the tiles. ``--sheet`` draws
 the tile nearest each of the two largest areas' median real share, at every share asked (PNG and
 PDF).
@@ -26,7 +26,9 @@ sys.path.insert(0, str(ROOT))
 def drawn_share(synth, tile, seed: int, share: float | None) -> float:
     import numpy as np
 
-    return float(np.mean(synth.sample(tile, n=1, seed=seed, street_share=share)[0] > 127))
+    from streetlib.quality import STREET_THRESHOLD
+
+    return float(np.mean(synth.sample(tile, n=1, seed=seed, street_share=share)[0] > STREET_THRESHOLD))
 
 
 def main(argv=None) -> int:
@@ -47,6 +49,7 @@ def main(argv=None) -> int:
     from tqdm import tqdm
 
     from streetlib.plot import plot_sample_rows, save_figure
+    from streetlib.quality import STREET_THRESHOLD
     from streetlib.synthesize import load_synthesizer
     from streetlib.tileset import load_manifest, read_tile, spread, tile_areas, tile_ids
 
@@ -55,7 +58,7 @@ def main(argv=None) -> int:
     chosen = spread(tile_ids(manifest, args.split), args.tiles)
     tiles = [read_tile(args.data, i, manifest) for i in chosen]
     areas = np.array(tile_areas(manifest, chosen))
-    real = np.array([np.mean(t.streets > 127) for t in tiles])
+    real = np.array([np.mean(t.streets > STREET_THRESHOLD) for t in tiles])
     names = sorted(set(areas), key=lambda a: -np.sum(areas == a))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}; street share per tile (mean), one layout per tile\n")
     print("| checkpoint | asked | " + " | ".join(f"{a} ({np.sum(areas == a)})" for a in names) + " | all |")

@@ -53,10 +53,12 @@ def scored_tiles(data: str, split: str, n: int, seed: int):
 
 def asked_shares(tiles, areas, how: str) -> dict[int, float]:
     """The street share to ask of each tile (by ``id``): its real one (``tile``), or the median of
-    its area's (``area``); shares are of the tile's pixels that are street (> 127)."""
+    its area's (``area``); shares are of the tile's pixels that are street (as scoring thresholds them)."""
     import numpy as np
 
-    own = [float(np.mean(t.streets > 127)) for t in tiles]
+    from streetlib.quality import STREET_THRESHOLD
+
+    own = [float(np.mean(t.streets > STREET_THRESHOLD)) for t in tiles]
     if how == "tile":
         return {id(t): v for t, v in zip(tiles, own)}
     median = {a: float(np.median([v for v, b in zip(own, areas) if b == a])) for a in set(areas)}
