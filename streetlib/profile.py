@@ -125,7 +125,8 @@ class GeneratorOptions:
     condition_bands: bool = False
     # G (and D) also read the street share asked of the tile (two constant channels beside F_s: the share, and
     # whether one is asked; streetlib.nn.autoencoder.street_share_channels). Trained on the paired real tile's
-    # share; a designer sets it per region. False = the conditions alone say how much street (the paper)
+    # share; a caller asks it of a tile or region (Synthesizer.generate(street_share=)). False = the conditions
+    # alone say how much street (the paper)
     street_share_input: bool = False
 
 

@@ -429,7 +429,7 @@ def cgan_step(
         untold = torch.rand(share.shape, device=share.device) < street_share_dropout
         share = torch.where(untold, torch.full_like(share, float("nan")), share)
     with torch.no_grad(), autocast():
-        features = encoder(cond, share)
+        features = encoder(cond) if share is None else encoder(cond, share)
         z = generator.draw_latent(features) if diversity_weight > 0 else None
     with autocast():
         fake = g(features) if z is None else g(features, z)
