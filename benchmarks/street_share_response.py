@@ -47,6 +47,7 @@ def main(argv=None) -> int:
     import torch
     from scipy.stats import spearmanr
     from tqdm import tqdm
+    from validate_checkpoints import areas_by_size
 
     from streetlib.plot import plot_sample_rows, save_figure
     from streetlib.quality import STREET_THRESHOLD
@@ -59,7 +60,7 @@ def main(argv=None) -> int:
     tiles = [read_tile(args.data, i, manifest) for i in chosen]
     areas = np.array(tile_areas(manifest, chosen))
     real = np.array([np.mean(t.streets > STREET_THRESHOLD) for t in tiles])
-    names = sorted(set(areas), key=lambda a: -np.sum(areas == a))
+    names = areas_by_size(list(areas))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}; street share per tile (mean), one layout per tile\n")
     print("| checkpoint | asked | " + " | ".join(f"{a} ({np.sum(areas == a)})" for a in names) + " | all |")
     print("| --- | --- |" + " ---: |" * (len(names) + 1))
@@ -67,11 +68,9 @@ def main(argv=None) -> int:
     for path in args.checkpoint:
         synth = load_synthesizer(path)
         asks = [("nothing", None)] + [(f"{s:g}", s) for s in args.shares]
-        drawn = {}
-        for name, share in tqdm(asks + [("own", None)], desc=Path(path).name, unit="share"):
-            per_tile = [share if name != "own" else float(r) for r in real]
-            drawn[name] = np.array([drawn_share(synth, t, args.seed + i, s)
-                                    for i, (t, s) in enumerate(zip(tiles, per_tile))])
+        per_tile = {name: [share] * len(tiles) for name, share in asks} | {"own": [float(r) for r in real]}
+        drawn = {name: np.array([drawn_share(synth, t, args.seed + i, s) for i, (t, s) in enumerate(zip(tiles, shares))])
+                 for name, shares in tqdm(per_tile.items(), desc=Path(path).name, unit="share")}
         for name, values in drawn.items():
             label = "each tile's own real share" if name == "own" else name
             print(f"| {Path(path).name} | {label} | " + " | ".join(f"{values[areas == a].mean():.3f}" for a in names)

@@ -114,11 +114,12 @@ def main(argv=None) -> int:
 
     torch.set_num_threads(args.threads)
     tiles, real, areas = scored_tiles(args.data, args.split, args.tiles, args.seed)
+    shares = None if args.street_share == "none" else asked_shares(tiles, areas, args.street_share)
     rows = []
     for path in args.checkpoints:
         synth = load_as_asked(path, args.encoder_output_padding)
-        if args.street_share != "none":
-            synth = AskedShare(synth, asked_shares(tiles, areas, args.street_share))
+        if shares is not None:
+            synth = AskedShare(synth, shares)
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout,
                              areas=areas if args.by_area else None)
         rows.append((path, synth, s))

@@ -351,7 +351,7 @@ def generate_region(
         encoder_tiles = tile_windows((height, width), core_px, _ceil_to(encoder.radius_px(), step_px))
         features = None
         for wr, wc, cr, cc in encoder_tiles:
-            f = encoder(x[..., wr, wc]) if street_share is None else encoder(x[..., wr, wc], torch.tensor([street_share]))
+            f = encoder(x[..., wr, wc]) if street_share is None else encoder(x[..., wr, wc], street_share)
             if features is None:
                 features = f.new_zeros((*f.shape[:2], height // feature_scale, width // feature_scale))
             features[..., _scaled(cr, feature_scale), _scaled(cc, feature_scale)] = f[

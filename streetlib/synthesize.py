@@ -132,7 +132,7 @@ class Synthesizer:
             raise StreetlibError(f"n must be >= 1, got {n}")
         dropout = self.dropout_rate(dropout)
         x = self.encode(conditions).unsqueeze(0).to(self.device)
-        features = self.encoder(x, None if street_share is None else torch.tensor([float(street_share)]))
+        features = self.encoder(x) if street_share is None else self.encoder(x, street_share)
         rng = torch.Generator(device=self.device).manual_seed(int(seed))
         out = []
         with self.generator.sampling(dropout, where if dropout > 0 else "none", rng):

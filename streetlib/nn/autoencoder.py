@@ -54,9 +54,10 @@ class Encoder(nn.Module):
     def output_padding(self, mode: str) -> None:
         self.output[0].padding_mode = mode
 
-    def forward(self, x: torch.Tensor, street_share: torch.Tensor | None = None) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, street_share: float | torch.Tensor | None = None) -> torch.Tensor:
         """``street_share``: (B,) share of each tile's pixels that should be street, NaN where none
-        is asked for; ``None``: none for any tile. Only an encoder with ``street_share_input`` takes one."""
+        is asked for, or one share for all; ``None``: none for any tile. Only an encoder with
+        ``street_share_input`` takes one (:func:`street_share_channels`)."""
         f = self.output(self.res(self.down(self.input(x))))
         f = torch.cat([f, F.avg_pool2d(x, SCALE)], dim=1) if self.append_bands else f
         if self.street_share_input:
@@ -91,7 +92,7 @@ def street_share_channels(street_share: torch.Tensor | None, like: torch.Tensor)
     Parameters
     ----------
     street_share : (B,) float, the share of a tile's pixels that should be street (0..1), NaN
-        where none is asked for; ``None``: none for any tile
+        where none is asked for, or one share (a float) for every tile; ``None``: none for any tile
     like : (B, C, h, w) tensor whose batch size, cells, dtype and device the channels take
 
     Returns
