@@ -592,6 +592,37 @@ def test_density_term_is_logged_and_checked(trained, tmp_path):
         profile.replace(discriminator=dataclasses.replace(profile.discriminator, input_blur_px=-1.0))
 
 
+def test_junction_term_counts_branches_not_street(trained, tmp_path):
+    from streetlib.train.losses import junction_loss, junction_share
+
+    def layout(rows=(), cols=()):
+        y = -torch.ones(1, 1, 48, 48)
+        for r in rows:
+            y[..., r:r + 3, :] = 1.0
+        for c in cols:
+            y[..., :, c:c + 3] = 1.0
+        return y
+
+    parallel, grid = layout(rows=(10, 30)), layout(rows=(10,), cols=(30,))  # the same street, no junction / one
+    crossings = layout(rows=(10, 30), cols=(10, 30))  # four
+    shares = [float(junction_share((y + 1) / 2, 5)) for y in (parallel, grid, crossings)]
+    assert shares[0] == 0.0 and 0 < shares[1] < shares[2]
+    assert shares[2] == pytest.approx(4 * shares[1], rel=0.05)  # each crossing counts alike
+    fake = parallel.clone().requires_grad_()
+    junction_loss(fake, grid, 5).backward()
+    assert fake.grad.abs().sum() == 0  # a junction-free layout gets no pull from its straight strokes
+    fake = crossings.clone().requires_grad_()
+    junction_loss(fake, grid, 5).backward()
+    assert fake.grad.abs().sum() > 0
+    with pytest.raises(StreetlibError, match="junction_ring_px >= 2"):
+        trained[0].replace(train_cgan=dataclasses.replace(trained[0].train_cgan, junction_weight=1.0, junction_ring_px=1))
+    profile, ae, _ = trained
+    branched = profile.replace(run=str(tmp_path / "junctions"),
+                               train_cgan=dataclasses.replace(profile.train_cgan, steps=2, junction_weight=5.0))
+    losses = read_losses(train_cgan(branched, autoencoder=ae.best, progress=False).losses)
+    assert (losses["junctions"] >= 0).all() and losses["junctions"].notna().all()
+
+
 def test_per_street_diversity_does_not_reward_more_streets_as_such():
     from streetlib.train.losses import diversity_ratio, street_disagreement
 

@@ -74,6 +74,7 @@ from streetlib.train.losses import (
     diversity_ratio,
     feature_matching_loss,
     gaussian_blur,
+    junction_loss,
     lsgan_discriminator_loss,
     lsgan_generator_loss,
     street_disagreement,
@@ -216,8 +217,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         write_config(out, profile)
         columns = ["step", "seconds", "lr", "loss_d", "loss_g", "d_real", "d_fake", "l1"]
         columns += [name for name, weight in (("cldice", phase.cldice_weight), ("feature_matching",
-                    phase.feature_matching_weight), ("diversity", phase.diversity_weight), ("density", phase.density_weight))
-                    if weight > 0]
+                    phase.feature_matching_weight), ("diversity", phase.diversity_weight), ("density", phase.density_weight),
+                    ("junctions", phase.junction_weight)) if weight > 0]
         log = LossLog(out / "losses.csv", columns, resume_step=state.step if resume else None)
     validation = Validation(profile, data_dir, out, resume_step=state.step if resume else None) \
         if process.main and phase.validate_every else None
@@ -248,6 +249,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                            diversity_weight=phase.diversity_weight, diversity_cap=phase.diversity_cap,
                            diversity_per_street=phase.diversity_per_street,
                            density_weight=phase.density_weight, density_cell_px=phase.density_cell_px,
+                           junction_weight=phase.junction_weight, junction_ring_px=phase.junction_ring_px,
                            street_share_dropout=phase.street_share_dropout, generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
         sched_g.step()
@@ -379,6 +381,8 @@ def cgan_step(
     diversity_per_street: bool = False,
     density_weight: float = 0.0,
     density_cell_px: int = 16,
+    junction_weight: float = 0.0,
+    junction_ring_px: int = 5,
     street_share_dropout: float = 0.5,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
 ) -> dict[str, torch.Tensor]:
@@ -410,6 +414,8 @@ def cgan_step(
         capped per tile: L_G -= weight * mean over tiles of min(disagreement, cap)
     density_weight, density_cell_px : weight of the street-share term
         (:func:`streetlib.train.losses.density_loss` over cells of ``density_cell_px``; 0 = the paper)
+    junction_weight, junction_ring_px : weight of the junction term
+        (:func:`streetlib.train.losses.junction_loss` with a circle of ``junction_ring_px``; 0 = the paper)
     street_share_dropout : where the encoder appends the street share asked for
         (``encoder.street_share_input``), the share of tiles not told their real tile's share
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
@@ -419,7 +425,7 @@ def cgan_step(
     -------
     detached scalar tensors ``loss_d``, ``loss_g``, ``d_real``, ``d_fake`` (mean patch
     scores of the finest scale in the D step), ``l1`` (mean |G(F) - y|, logged even when not
-    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density`` where those terms are on.
+    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density``, ``junctions`` where those terms are on.
     """
     generator = unwrap(g)
     rich = feature_matching_weight > 0 or getattr(unwrap(d), "coarse", None) is not None
@@ -472,6 +478,10 @@ def cgan_step(
         shortfall = density_loss(fake, real, density_cell_px)
         loss_g = loss_g + density_weight * shortfall
         out["density"] = shortfall.detach()
+    if junction_weight > 0:
+        junctions = junction_loss(fake, real, junction_ring_px)
+        loss_g = loss_g + junction_weight * junctions
+        out["junctions"] = junctions.detach()
     if diversity_weight > 0:
         half = max(1, len(fake) // 2)
         with torch.no_grad():

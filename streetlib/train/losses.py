@@ -109,6 +109,81 @@ def density_loss(fake: torch.Tensor, real: torch.Tensor, cell_px: int) -> torch.
     return torch.mean(torch.abs(shares[0] - shares[1]))
 
 
+def ring_offsets(radius_px: int) -> list[tuple[int, int]]:
+    """The pixel offsets (dy, dx) of a circle of ``radius_px`` pixels, once each, in the order of their angle.
+
+    >>> ring_offsets(1)
+    [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)]
+    """
+    samples = max(8, math.ceil(2 * math.pi * radius_px) + 1)
+    ring: list[tuple[int, int]] = []
+    for k in range(samples):
+        angle = 2 * math.pi * k / samples
+        offset = (round(radius_px * math.sin(angle)), round(radius_px * math.cos(angle)))
+        if offset not in ring:
+            ring.append(offset)
+    return ring
+
+
+def junction_share(street: torch.Tensor, radius_px: int) -> torch.Tensor:
+    """Per tile, the share of its pixels that lie on a street with three or more streets leaving them within
+    ``radius_px``: a count of junctions (about their streets' width squared each) that has a gradient.
+
+    Parameters
+    ----------
+    street : (B, 1, S, S) street in [0, 1] (1 street); outside the tile counts as no street
+    radius_px : the circle walked round each pixel; wider than a street, narrower than a block
+        (5 px, 25 m at 5 m/px, for streets 3-4 px wide)
+
+    Returns
+    -------
+    (B,) float tensor in [0, S * S - 2) / (S * S), >= 0 (0 for a tile of strokes without branches).
+    Walking once round a circle, each street crossed is one rise of the street value, so the sum of
+    the rises counts the streets leaving the centre: 2 on a stroke, 3 at a T, 4 at a crossing. A
+    stroke without branches gives no gradient: the count pulls on branches begun and on those too many. On
+    real training tiles it ranks tiles as their extracted junctions do (Spearman 0.95;
+    benchmarks/RESULTS.md "A junction term").
+
+    Examples
+    --------
+    >>> line = torch.zeros(1, 1, 32, 32); line[..., 15:18, :] = 1.0
+    >>> cross = line.clone(); cross[..., :, 15:18] = 1.0
+    >>> float(junction_share(line, 5)), float(junction_share(cross, 5)) > 0
+    (0.0, True)
+    """
+    size = street.shape[-1]
+    padded = F.pad(street.float(), (radius_px,) * 4)
+    ring = torch.cat([padded[..., radius_px + dy:radius_px + dy + size, radius_px + dx:radius_px + dx + size]
+                      for dy, dx in ring_offsets(radius_px)], dim=1)
+    leaving = torch.relu(ring - ring.roll(1, dims=1)).sum(dim=1, keepdim=True)
+    # the gradient flows through the circles (how many streets leave a pixel), not through the pixel
+    # itself: through it, a G short of junctions is paid to fill the corners of those it has
+    return torch.mean(street.detach().float() * torch.relu(leaving - 2), dim=(1, 2, 3))
+
+
+def junction_loss(fake: torch.Tensor, real: torch.Tensor, radius_px: int) -> torch.Tensor:
+    """Mean over tiles of |junction share of G's tile - of the real tile| (:func:`junction_share`).
+
+    Parameters
+    ----------
+    fake, real : (B, 1, S, S) layouts in [-1, 1]
+    radius_px : see :func:`junction_share`
+
+    Returns
+    -------
+    scalar float tensor, >= 0; no gradient reaches ``real``. With the amount of street held (the
+    street share asked of G, or :func:`density_loss`), how many junctions that street makes.
+
+    Examples
+    --------
+    >>> line = -torch.ones(1, 1, 32, 32); line[..., 15:18, :] = 1.0
+    >>> float(junction_loss(line, line, 5))
+    0.0
+    """
+    shares = junction_share((torch.cat([fake.float(), real.detach().float()]) + 1) / 2, radius_px).chunk(2)
+    return torch.mean(torch.abs(shares[0] - shares[1]))
+
+
 def diversity_ratio(first: torch.Tensor, second: torch.Tensor, z_first: torch.Tensor, z_second: torch.Tensor) -> torch.Tensor:
     """mean |G(F, z1) - G(F, z2)| / mean |z1 - z2| (Yang et al. 2019, Mao et al. 2019): how far G's output
     moves per unit of latent change. Layouts in [-1, 1], codes of any shape; scalar float tensor, >= 0."""
