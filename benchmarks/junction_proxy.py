@@ -20,7 +20,7 @@ def main(argv=None) -> int:
     parser.add_argument("--data", required=True)
     parser.add_argument("--split", default="val")
     parser.add_argument("--tiles", type=int, default=160)
-    parser.add_argument("--ring-px", type=int, action="append", help="circle radii to compare (default 4, 5, 6)")
+    parser.add_argument("--radius-px", type=int, action="append", help="ray lengths to compare (default 5, 4, 6)")
     parser.add_argument("--checkpoint", action="append", default=[], help="a model to measure at the first radius")
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args(argv)
@@ -33,7 +33,7 @@ def main(argv=None) -> int:
     from streetlib.train.losses import junction_share
 
     torch.set_num_threads(args.threads)
-    radii = args.ring_px or [5, 4, 6]
+    radii = args.radius_px or [5, 4, 6]
     tiles, real_rows, _ = scored_tiles(args.data, args.split, args.tiles, 0)
     junctions = np.array([r["intersection_count"] for r in real_rows])
 
@@ -43,7 +43,7 @@ def main(argv=None) -> int:
 
     real_rasters = [t.streets for t in tiles]
     print(f"{len(tiles)} tiles of {args.split} in {args.data}; real junctions per tile {junctions.mean():.1f}\n")
-    print("| circle (px) | Pearson | Spearman | junction share, mean | junction pixels per junction |")
+    print("| rays (px) | Pearson | Spearman | junction share, mean | junction pixels per junction |")
     print("| ---: | ---: | ---: | ---: | ---: |")
     for radius in radii:
         share = counts(real_rasters, radius)
@@ -54,7 +54,7 @@ def main(argv=None) -> int:
         from streetlib.quality import raster_scores
 
         real_share = counts(real_rasters, radii[0]).sum()
-        print(f"\n| checkpoint | junctions / real | junction share / real (circle {radii[0]} px) | street share / real |")
+        print(f"\n| checkpoint | junctions / real | junction share / real (rays of {radii[0]} px) | street share / real |")
         print("| --- | ---: | ---: | ---: |")
         for path in args.checkpoint:
             synth = load_as_asked(path, None)

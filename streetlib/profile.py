@@ -221,10 +221,10 @@ class Phase:
     density_weight: float = 0.0
     density_cell_px: int = 16
     # cGAN only: weight of L1 between the share of G's pixels that are junctions and the real tile's, per tile
-    # (streetlib.train.losses.junction_loss: how many junctions, not where), with the circle of
-    # junction_ring_px pixels that counts the streets leaving each pixel; 0 = the paper
+    # (streetlib.train.losses.junction_loss: how many junctions, not where), a street leaving a pixel
+    # when it runs on for junction_reach_px pixels; 0 = the paper
     junction_weight: float = 0.0
-    junction_ring_px: int = 5
+    junction_reach_px: int = 5
     # cGAN only, with generator.street_share_input: the share of items for which G is not told the paired tile's
     # street share (so that a model asked for none still draws what the conditions say)
     street_share_dropout: float = 0.5
@@ -298,11 +298,11 @@ class Profile:
             if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every, p.snapshot_every) < 0:
                 raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate/snapshot_every >= 0")
             if min(p.l1_weight, p.cldice_weight, p.feature_matching_weight, p.diversity_weight, p.density_weight,
-                   p.junction_weight) < 0 or p.diversity_cap <= 0 or p.density_cell_px < 1 or p.junction_ring_px < 2 \
+                   p.junction_weight) < 0 or p.diversity_cap <= 0 or p.density_cell_px < 1 or p.junction_reach_px < 2 \
                     or (p.diversity_per_street and p.diversity_cap > 1):
                 raise StreetlibError(f"{where}: {phase}: l1, cldice, feature_matching, diversity, density and junction "
                                      "weights must be >= 0, diversity_cap > 0 (at most 1 with diversity_per_street, "
-                                     "a share), density_cell_px >= 1 and junction_ring_px >= 2")
+                                     "a share), density_cell_px >= 1 and junction_reach_px >= 2")
             if not 0 <= p.street_share_dropout <= 1:
                 raise StreetlibError(f"{where}: {phase}.street_share_dropout must be in [0, 1]")
             if not 0 <= p.ema_decay < 1:

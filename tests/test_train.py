@@ -605,8 +605,10 @@ def test_junction_term_counts_branches_not_street(trained, tmp_path):
 
     parallel, grid = layout(rows=(10, 30)), layout(rows=(10,), cols=(30,))  # the same street, no junction / one
     crossings = layout(rows=(10, 30), cols=(10, 30))  # four
-    shares = [float(junction_share((y + 1) / 2, 5)) for y in (parallel, grid, crossings)]
-    assert shares[0] == 0.0 and 0 < shares[1] < shares[2]
+    dotted = parallel.clone()
+    dotted[..., 16, ::4] = 1.0  # marks between the streets, joined to neither
+    shares = [float(junction_share((y + 1) / 2, 5)) for y in (parallel, grid, crossings, dotted)]
+    assert shares[0] == 0.0 and 0 < shares[1] < shares[2] and shares[3] == 0.0
     assert shares[2] == pytest.approx(4 * shares[1], rel=0.05)  # each crossing counts alike
     fake = parallel.clone().requires_grad_()
     junction_loss(fake, grid, 5).backward()
@@ -614,8 +616,8 @@ def test_junction_term_counts_branches_not_street(trained, tmp_path):
     fake = crossings.clone().requires_grad_()
     junction_loss(fake, grid, 5).backward()
     assert fake.grad.abs().sum() > 0
-    with pytest.raises(StreetlibError, match="junction_ring_px >= 2"):
-        trained[0].replace(train_cgan=dataclasses.replace(trained[0].train_cgan, junction_weight=1.0, junction_ring_px=1))
+    with pytest.raises(StreetlibError, match="junction_reach_px >= 2"):
+        trained[0].replace(train_cgan=dataclasses.replace(trained[0].train_cgan, junction_weight=1.0, junction_reach_px=1))
     profile, ae, _ = trained
     branched = profile.replace(run=str(tmp_path / "junctions"),
                                train_cgan=dataclasses.replace(profile.train_cgan, steps=2, junction_weight=5.0))

@@ -109,54 +109,59 @@ def density_loss(fake: torch.Tensor, real: torch.Tensor, cell_px: int) -> torch.
     return torch.mean(torch.abs(shares[0] - shares[1]))
 
 
-def ring_offsets(radius_px: int) -> list[tuple[int, int]]:
-    """The pixel offsets (dy, dx) of a circle of ``radius_px`` pixels, once each, in the order of their angle.
+def ray_offsets(radius_px: int) -> list[list[tuple[int, int]]]:
+    """Digital rays of ``radius_px`` pixels from a pixel, in the order of their angle: per ray the offsets
+    (dy, dx) of its pixels from 1 px out to ``radius_px``; rays that end in the same pixel are kept once.
 
-    >>> ring_offsets(1)
-    [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)]
+    >>> ray_offsets(1)
+    [[(0, 1)], [(1, 1)], [(1, 0)], [(1, -1)], [(0, -1)], [(-1, -1)], [(-1, 0)], [(-1, 1)]]
     """
     samples = max(8, math.ceil(2 * math.pi * radius_px) + 1)
-    ring: list[tuple[int, int]] = []
+    rays: list[list[tuple[int, int]]] = []
     for k in range(samples):
         angle = 2 * math.pi * k / samples
-        offset = (round(radius_px * math.sin(angle)), round(radius_px * math.cos(angle)))
-        if offset not in ring:
-            ring.append(offset)
-    return ring
+        ray = [(round(t * math.sin(angle)), round(t * math.cos(angle))) for t in range(1, radius_px + 1)]
+        if all(ray[-1] != other[-1] for other in rays):
+            rays.append(ray)
+    return rays
 
 
 def junction_share(street: torch.Tensor, radius_px: int) -> torch.Tensor:
-    """Per tile, the share of its pixels that lie on a street with three or more streets leaving them within
+    """Per tile, the share of its pixels that lie on a street from which three or more streets run on for
     ``radius_px``: a count of junctions (about their streets' width squared each) that has a gradient.
 
     Parameters
     ----------
     street : (B, 1, S, S) street in [0, 1] (1 street); outside the tile counts as no street
-    radius_px : the circle walked round each pixel; wider than a street, narrower than a block
+    radius_px : how far a street must run from the pixel to count; wider than a street, narrower than a block
         (5 px, 25 m at 5 m/px, for streets 3-4 px wide)
 
     Returns
     -------
-    (B,) float tensor in [0, S * S - 2) / (S * S), >= 0 (0 for a tile of strokes without branches).
-    Walking once round a circle, each street crossed is one rise of the street value, so the sum of
-    the rises counts the streets leaving the centre: 2 on a stroke, 3 at a T, 4 at a crossing. A
-    stroke without branches gives no gradient: the count pulls on branches begun and on those too many. On
-    real training tiles it ranks tiles as their extracted junctions do (Spearman 0.95;
-    benchmarks/RESULTS.md "A junction term").
+    (B,) float tensor in [0, 1), >= 0 (0 for a tile of strokes without branches). A ray from the
+    pixel is as much street as its least street pixel; turning once round the rays, each street
+    leaving the pixel is one rise, so the sum of the rises counts them: 2 on a stroke, 3 at a T, 4
+    at a crossing. Along rays, not on a circle: a circle also counts marks beside a stroke that
+    no street joins to it (benchmarks/RESULTS.md "A junction term"). On real tiles it ranks tiles
+    as their extracted junctions do (Spearman 0.93-0.97).
 
     Examples
     --------
     >>> line = torch.zeros(1, 1, 32, 32); line[..., 15:18, :] = 1.0
     >>> cross = line.clone(); cross[..., :, 15:18] = 1.0
-    >>> float(junction_share(line, 5)), float(junction_share(cross, 5)) > 0
-    (0.0, True)
+    >>> dots = line.clone(); dots[..., 10, ::4] = 1.0  # marks beside the stroke, not joined to it
+    >>> float(junction_share(line, 5)), float(junction_share(dots, 5)), float(junction_share(cross, 5)) > 0
+    (0.0, 0.0, True)
     """
     size = street.shape[-1]
     padded = F.pad(street.float(), (radius_px,) * 4)
-    ring = torch.cat([padded[..., radius_px + dy:radius_px + dy + size, radius_px + dx:radius_px + dx + size]
-                      for dy, dx in ring_offsets(radius_px)], dim=1)
-    leaving = torch.relu(ring - ring.roll(1, dims=1)).sum(dim=1, keepdim=True)
-    # the gradient flows through the circles (how many streets leave a pixel), not through the pixel
+
+    def shifted(dy: int, dx: int) -> torch.Tensor:
+        return padded[..., radius_px + dy:radius_px + dy + size, radius_px + dx:radius_px + dx + size]
+
+    rays = torch.cat([torch.stack([shifted(dy, dx) for dy, dx in ray]).amin(dim=0) for ray in ray_offsets(radius_px)], dim=1)
+    leaving = torch.relu(rays - rays.roll(1, dims=1)).sum(dim=1, keepdim=True)
+    # the gradient flows through the rays (how many streets leave a pixel), not through the pixel
     # itself: through it, a G short of junctions is paid to fill the corners of those it has
     return torch.mean(street.detach().float() * torch.relu(leaving - 2), dim=(1, 2, 3))
 
