@@ -603,18 +603,18 @@ def test_junction_term_counts_branches_not_street(trained, tmp_path):
             y[..., :, c:c + 3] = 1.0
         return y
 
-    parallel, grid = layout(rows=(10, 30)), layout(rows=(10,), cols=(30,))  # the same street, no junction / one
-    crossings = layout(rows=(10, 30), cols=(10, 30))  # four
+    parallel, crossing = layout(rows=(10, 30)), layout(rows=(10,), cols=(30,))  # as much street, no junction / one
+    four_crossings = layout(rows=(10, 30), cols=(10, 30))
     dotted = parallel.clone()
     dotted[..., 16, ::4] = 1.0  # marks between the streets, joined to neither
-    shares = [float(junction_share((y + 1) / 2, 5)) for y in (parallel, grid, crossings, dotted)]
+    shares = [float(junction_share((y + 1) / 2, 5)) for y in (parallel, crossing, four_crossings, dotted)]
     assert shares[0] == 0.0 and 0 < shares[1] < shares[2] and shares[3] == 0.0
     assert shares[2] == pytest.approx(4 * shares[1], rel=0.05)  # each crossing counts alike
     fake = parallel.clone().requires_grad_()
-    junction_loss(fake, grid, 5).backward()
+    junction_loss(fake, crossing, 5).backward()
     assert fake.grad.abs().sum() == 0  # a junction-free layout gets no pull from its straight strokes
-    fake = crossings.clone().requires_grad_()
-    junction_loss(fake, grid, 5).backward()
+    fake = four_crossings.clone().requires_grad_()
+    junction_loss(fake, crossing, 5).backward()
     assert fake.grad.abs().sum() > 0
     with pytest.raises(StreetlibError, match="junction_reach_px >= 2"):
         trained[0].replace(train_cgan=dataclasses.replace(trained[0].train_cgan, junction_weight=1.0, junction_reach_px=1))

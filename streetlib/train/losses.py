@@ -128,7 +128,7 @@ def ray_offsets(radius_px: int) -> list[list[tuple[int, int]]]:
 
 def junction_share(street: torch.Tensor, radius_px: int) -> torch.Tensor:
     """Per tile, the share of its pixels that lie on a street from which three or more streets run on for
-    ``radius_px``: a count of junctions (about their streets' width squared each) that has a gradient.
+    ``radius_px``: a count of junctions (some 30 pixels each at 5 px, for streets 3-4 px wide) that has a gradient.
 
     Parameters
     ----------
@@ -138,12 +138,12 @@ def junction_share(street: torch.Tensor, radius_px: int) -> torch.Tensor:
 
     Returns
     -------
-    (B,) float tensor in [0, 1), >= 0 (0 for a tile of strokes without branches). A ray from the
+    (B,) float tensor, >= 0 (0 for a tile of strokes without branches). A ray from the
     pixel is as much street as its least street pixel; turning once round the rays, each street
     leaving the pixel is one rise, so the sum of the rises counts them: 2 on a stroke, 3 at a T, 4
     at a crossing. Along rays, not on a circle: a circle also counts marks beside a stroke that
     no street joins to it (benchmarks/RESULTS.md "A junction term"). On real tiles it ranks tiles
-    as their extracted junctions do (Spearman 0.93-0.97).
+    as their extracted junctions do (Spearman 0.97 at 5 px).
 
     Examples
     --------
