@@ -30,6 +30,7 @@ def main(argv=None) -> int:
     from scipy.stats import pearsonr, spearmanr
     from validate_checkpoints import load_as_asked, scored_tiles
 
+    from streetlib.quality import STREET_THRESHOLD, raster_scores
     from streetlib.train.losses import junction_share
 
     torch.set_num_threads(args.threads)
@@ -38,7 +39,7 @@ def main(argv=None) -> int:
     junctions = np.array([r["intersection_count"] for r in real_rows])
 
     def counts(rasters: list[np.ndarray], radius_px: int) -> np.ndarray:
-        street = torch.tensor(np.stack(rasters)[:, None] > 127, dtype=torch.float32)
+        street = torch.tensor(np.stack(rasters)[:, None] > STREET_THRESHOLD, dtype=torch.float32)
         return junction_share(street, radius_px).numpy()
 
     real_rasters = [t.streets for t in tiles]
@@ -51,16 +52,16 @@ def main(argv=None) -> int:
         print(f"| {radius} | {pearsonr(share, junctions)[0]:.3f} | {spearmanr(share, junctions)[0]:.3f} | "
               f"{share.mean():.4f} | {per_junction:.0f} |")
     if args.checkpoint:
-        from streetlib.quality import raster_scores
-
+        real_street = np.mean([r["street_pixel_share"] for r in real_rows])
         real_share = counts(real_rasters, radii[0]).sum()
         print(f"\n| checkpoint | junctions / real | junction share / real (rays of {radii[0]} px) | street share / real |")
         print("| --- | ---: | ---: | ---: |")
         for path in args.checkpoint:
             synth = load_as_asked(path, None)
             drawn = [synth.sample(t, n=1, seed=i)[0] for i, t in enumerate(tiles)]
-            drawn_junctions = sum(raster_scores(r, t, seed=i)["intersection_count"] for i, (r, t) in enumerate(zip(drawn, tiles)))
-            street = np.mean([(r > 127).mean() for r in drawn]) / np.mean([(r > 127).mean() for r in real_rasters])
+            rows = [raster_scores(r, t, seed=i) for i, (r, t) in enumerate(zip(drawn, tiles))]
+            drawn_junctions = sum(r["intersection_count"] for r in rows)
+            street = np.mean([r["street_pixel_share"] for r in rows]) / real_street
             print(f"| {path} | {drawn_junctions / junctions.sum():.2f} | {counts(drawn, radii[0]).sum() / real_share:.2f} | {street:.2f} |")
     return 0
 
