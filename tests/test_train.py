@@ -616,11 +616,22 @@ def test_junction_term_counts_branches_not_street(trained, tmp_path):
     fake = four_crossings.clone().requires_grad_()
     junction_loss(fake, crossing, 5).backward()
     assert fake.grad.abs().sum() > 0
+    one, two = -torch.ones(1, 1, 96, 96), -torch.ones(1, 1, 96, 96)
+    for y, corners in ((one, [0]), (two, [0, 48])):  # two has twice the street, branched alike
+        for c in corners:
+            y[..., c + 20:c + 23, c + 4:c + 44] = 1.0
+            y[..., c + 4:c + 44, c + 20:c + 23] = 1.0
+    assert float(junction_loss(one, two, 5)) > 0
+    assert float(junction_loss(one, two, 5, per_street=True)) == pytest.approx(0.0, abs=1e-6)
+    fake = one.clone().requires_grad_()
+    junction_loss(fake, -torch.ones(1, 1, 96, 96), 5, per_street=True).backward()
+    assert fake.grad.abs().sum() > 0  # held per street pixel, a branched layout is still pulled
     with pytest.raises(StreetlibError, match="junction_reach_px >= 2"):
         trained[0].replace(train_cgan=dataclasses.replace(trained[0].train_cgan, junction_weight=1.0, junction_reach_px=1))
     profile, ae, _ = trained
     branched = profile.replace(run=str(tmp_path / "junctions"),
-                               train_cgan=dataclasses.replace(profile.train_cgan, steps=2, junction_weight=5.0))
+                               train_cgan=dataclasses.replace(profile.train_cgan, steps=2, junction_weight=5.0,
+                                                                   junction_per_street=True))
     losses = read_losses(train_cgan(branched, autoencoder=ae.best, progress=False).losses)
     assert (losses["junctions"] >= 0).all() and losses["junctions"].notna().all()
 

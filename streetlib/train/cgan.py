@@ -250,6 +250,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                            diversity_per_street=phase.diversity_per_street,
                            density_weight=phase.density_weight, density_cell_px=phase.density_cell_px,
                            junction_weight=phase.junction_weight, junction_reach_px=phase.junction_reach_px,
+                           junction_per_street=phase.junction_per_street,
                            street_share_dropout=phase.street_share_dropout, generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
         sched_g.step()
@@ -383,6 +384,7 @@ def cgan_step(
     density_cell_px: int = 16,
     junction_weight: float = 0.0,
     junction_reach_px: int = 5,
+    junction_per_street: bool = False,
     street_share_dropout: float = 0.5,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
 ) -> dict[str, torch.Tensor]:
@@ -414,8 +416,9 @@ def cgan_step(
         capped per tile: L_G -= weight * mean over tiles of min(disagreement, cap)
     density_weight, density_cell_px : weight of the street-share term
         (:func:`streetlib.train.losses.density_loss` over cells of ``density_cell_px``; 0 = the paper)
-    junction_weight, junction_reach_px : weight of the junction term
-        (:func:`streetlib.train.losses.junction_loss`, streets counted that run on for ``junction_reach_px``; 0 = the paper)
+    junction_weight, junction_reach_px, junction_per_street : weight of the junction term
+        (:func:`streetlib.train.losses.junction_loss`, streets counted that run on for ``junction_reach_px``,
+        junctions per tile pixel or per street pixel; 0 = the paper)
     street_share_dropout : where the encoder appends the street share asked for
         (``encoder.street_share_input``), the share of tiles not told their real tile's share
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
@@ -479,7 +482,7 @@ def cgan_step(
         loss_g = loss_g + density_weight * shortfall
         out["density"] = shortfall.detach()
     if junction_weight > 0:
-        junctions = junction_loss(fake, real, junction_reach_px)
+        junctions = junction_loss(fake, real, junction_reach_px, per_street=junction_per_street)
         loss_g = loss_g + junction_weight * junctions
         out["junctions"] = junctions.detach()
     if diversity_weight > 0:

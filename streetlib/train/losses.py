@@ -166,18 +166,27 @@ def junction_share(street: torch.Tensor, radius_px: int) -> torch.Tensor:
     return torch.mean(street.detach().float() * torch.relu(leaving - 2), dim=(1, 2, 3))
 
 
-def junction_loss(fake: torch.Tensor, real: torch.Tensor, radius_px: int) -> torch.Tensor:
+# street share below which a tile counts as this much street when junctions are held per street pixel:
+# a tile with a short stroke or two (real training tiles average 0.12) would otherwise weigh 10-100x
+JUNCTION_STREET_FLOOR = 0.02
+
+
+def junction_loss(fake: torch.Tensor, real: torch.Tensor, radius_px: int, per_street: bool = False) -> torch.Tensor:
     """Mean over tiles of |junction share of G's tile - of the real tile| (:func:`junction_share`).
 
     Parameters
     ----------
     fake, real : (B, 1, S, S) layouts in [-1, 1]
     radius_px : see :func:`junction_share`
+    per_street : divide each tile's junction share by its street share (at least
+        :data:`JUNCTION_STREET_FLOOR`), so that the term compares junctions per street pixel
 
     Returns
     -------
     scalar float tensor, >= 0; no gradient reaches ``real``. With the amount of street held (the
-    street share asked of G, or :func:`density_loss`), how many junctions that street makes.
+    street share asked of G, or :func:`density_loss`), how many junctions that street makes. Per
+    tile pixel, a G short of junctions is also paid to draw more street (each new stroke can cross
+    others); per street pixel, more street lowers the share unless it branches.
 
     Examples
     --------
@@ -185,8 +194,12 @@ def junction_loss(fake: torch.Tensor, real: torch.Tensor, radius_px: int) -> tor
     >>> float(junction_loss(line, line, 5))
     0.0
     """
-    shares = junction_share((torch.cat([fake.float(), real.detach().float()]) + 1) / 2, radius_px).chunk(2)
-    return torch.mean(torch.abs(shares[0] - shares[1]))
+    street = (torch.cat([fake.float(), real.detach().float()]) + 1) / 2
+    shares = junction_share(street, radius_px)
+    if per_street:
+        shares = shares / street.mean(dim=(1, 2, 3)).clamp_min(JUNCTION_STREET_FLOOR)
+    fake_share, real_share = shares.chunk(2)
+    return torch.mean(torch.abs(fake_share - real_share))
 
 
 def diversity_ratio(first: torch.Tensor, second: torch.Tensor, z_first: torch.Tensor, z_second: torch.Tensor) -> torch.Tensor:
