@@ -226,7 +226,8 @@ class Phase:
     junction_weight: float = 0.0
     junction_reach_px: int = 5
     # cGAN only: hold the junctions per street pixel instead of per tile pixel, so that the term pays for
-    # branching the street the tile has, not for more street
+    # branching the street the tile has, not for more street (measured: it adds unbranched street where a
+    # tile has too many junctions per street pixel; docs/design.md)
     junction_per_street: bool = False
     # cGAN only, with generator.street_share_input: the share of items for which G is not told the paired tile's
     # street share (so that a model asked for none still draws what the conditions say)

@@ -186,7 +186,9 @@ def junction_loss(fake: torch.Tensor, real: torch.Tensor, radius_px: int, per_st
     scalar float tensor, >= 0; no gradient reaches ``real``. With the amount of street held (the
     street share asked of G, or :func:`density_loss`), how many junctions that street makes. Per
     tile pixel, a G short of junctions is also paid to draw more street (each new stroke can cross
-    others); per street pixel, more street lowers the share unless it branches.
+    others); per street pixel, more street lowers the share unless it branches, and so a tile with
+    too many junctions per street pixel is paid to add street that does not branch (its pilot drew
+    1.62x Holly Springs' street, benchmarks/RESULTS.md).
 
     Examples
     --------
