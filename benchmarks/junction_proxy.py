@@ -46,14 +46,14 @@ def main(argv=None) -> int:
     print(f"{len(tiles)} tiles of {args.split} in {args.data}; real junctions per tile {junctions.mean():.1f}\n")
     print("| rays (px) | Pearson | Spearman | junction share, mean | junction pixels per junction |")
     print("| ---: | ---: | ---: | ---: | ---: |")
-    for radius in radii:
-        share = counts(real_rasters, radius)
+    real_shares = {radius: counts(real_rasters, radius) for radius in radii}
+    for radius, share in real_shares.items():
         per_junction = share.sum() * tiles[0].streets.size / max(junctions.sum(), 1)
         print(f"| {radius} | {pearsonr(share, junctions)[0]:.3f} | {spearmanr(share, junctions)[0]:.3f} | "
               f"{share.mean():.4f} | {per_junction:.0f} |")
     if args.checkpoint:
         real_street = np.mean([r["street_pixel_share"] for r in real_rows])
-        real_share = counts(real_rasters, radii[0]).sum()
+        real_share = real_shares[radii[0]].sum()
         print(f"\n| checkpoint | junctions / real | junction share / real (rays of {radii[0]} px) | street share / real |")
         print("| --- | ---: | ---: | ---: |")
         for path in args.checkpoint:
