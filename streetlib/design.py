@@ -311,6 +311,23 @@ def encode_region(synth, conditions: RegionConditions):
     return synth.encode({**bands, "resolution_m": conditions.resolution_m}).to(synth.device)
 
 
+def check_street_share(synth, street_share: float | None) -> None:
+    """Refuse a street share the model cannot take, before anything is computed or written.
+
+    ``street_share`` is the share of the region's pixels that should be street, 0..1, for a model
+    trained with ``generator.street_share_input`` (docs/model.md); ``None`` leaves the amount to the
+    conditions. The median real tile holds 0.094 in the suburb of Holly Springs and 0.192 in Geneva.
+    """
+    if street_share is None:
+        return
+    if not getattr(synth.encoder, "street_share_input", False):
+        raise StreetlibError("this model was not trained with a street share input (generator.street_share_input): "
+                             "leave --street-share out, or give --checkpoint a model trained with one")
+    if not 0.0 <= float(street_share) <= 1.0:
+        raise StreetlibError(f"street share must be the share of the region's pixels that are street, 0..1; "
+                             f"got {street_share}")
+
+
 def synthesize_region(
     synth,
     conditions: RegionConditions,
@@ -321,6 +338,7 @@ def synthesize_region(
     seed: int = 0,
     core_px: int = DEFAULT_CORE_PX,
     progress: bool = True,
+    street_share: float | None = None,
 ) -> np.ndarray:
     """Street rasters for a region of any size, generated tile by tile (:mod:`streetlib.regions`).
 
@@ -334,19 +352,21 @@ def synthesize_region(
     seed : layout ``k`` uses seed ``seed + k``
     core_px : side of the tiles the region is computed in, rounded down to the model's step;
         it bounds memory and does not change the result
+    street_share : see :func:`check_street_share`
 
     Returns
     -------
     uint8 array (n, H, W), 0..255, > 127 street, on the conditions' grid.
     """
+    check_street_share(synth, street_share)
     out = np.zeros((n, *conditions.shape), dtype=np.uint8)
     for k, raster in enumerate(_region_rasters(synth, conditions, n=n, dropout=dropout, where=where, seed=seed,
-                                               core_px=core_px, progress=progress)):
+                                               core_px=core_px, progress=progress, street_share=street_share)):
         out[k] = raster
     return out
 
 
-def _region_rasters(synth, conditions: RegionConditions, *, n, dropout, where, seed, core_px, progress):
+def _region_rasters(synth, conditions: RegionConditions, *, n, dropout, where, seed, core_px, progress, street_share):
     """:func:`synthesize_region`'s rasters one by one, the conditions encoded once for all of them."""
     from streetlib.nn.autoencoder import SCALE
     from streetlib.regions import generate_region
@@ -362,6 +382,7 @@ def _region_rasters(synth, conditions: RegionConditions, *, n, dropout, where, s
         raster = generate_region(
             synth.encoder, synth.generator, encoded, tile_px=synth.profile.tile_size_px, step_px=step,
             feature_scale=SCALE, rate=rate, where=where, seed=seed + k, core_px=core_px, progress=progress,
+            street_share=street_share,
         )
         yield raster[:rows, :cols]
 
@@ -473,14 +494,17 @@ def iter_layouts(
     seed: int = 0,
     repair: bool = True,
     progress: bool = True,
+    street_share: float | None = None,
 ):
     """Design ``n`` layouts one after the other (layout ``k`` uses seed ``seed + k``): yields :class:`Layout`.
 
     Each is ready as soon as it is yielded, so an interactive caller can show the first while
-    the next is computed; :func:`design_region` writes them all.
+    the next is computed; :func:`design_region` writes them all. ``street_share``: see
+    :func:`check_street_share`.
     """
+    check_street_share(synth, street_share)
     rasters = _region_rasters(synth, conditions, n=n, dropout=dropout, where=where, seed=seed, core_px=DEFAULT_CORE_PX,
-                              progress=progress)
+                              progress=progress, street_share=street_share)
     for k, raster in enumerate(rasters):
         G, info = layout_graph(raster, conditions, repair=repair)
         yield Layout(name=f"design_{k:02d}", raster=raster, graph=G, summary={**info, **layout_summary(G, raster, conditions)},
@@ -544,6 +568,7 @@ def design_region(
     repair: bool = True,
     progress: bool = True,
     scene: bool = False,
+    street_share: float | None = None,
 ) -> pd.DataFrame:
     """Design ``n`` layouts for a region and write them (see the module docstring).
 
@@ -553,7 +578,8 @@ def design_region(
     ``design_XX.png``/``.pdf`` (preview), ``conditions/`` and ``metrics.csv``
     (one row per design, plus ``real`` when the region's real streets are known); with
     ``scene``, ``design_XX.glb`` (a 3D city, :mod:`streetlib.scene`) and ``design_XX.html``
-    (its viewer) too.
+    (its viewer) too. ``street_share``: how much street to draw, for a model that takes it
+    (:func:`check_street_share`).
 
     Returns
     -------
@@ -580,12 +606,13 @@ def design_region(
     >>> {"design_00.gpkg", "design_00.shp", "design_00.geojson", "design_00.tif"} <= {p.name for p in Path(out).iterdir()}
     True
     """
+    check_street_share(synth, street_share)  # before anything is written
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     save_conditions(out / "conditions", conditions)
     layouts = []
     for layout in iter_layouts(synth, conditions, n=n, dropout=dropout, where=where, seed=seed, repair=repair,
-                               progress=progress):
+                               progress=progress, street_share=street_share):
         write_layout(layout, out, scene=scene)
         layouts.append(layout)
     return write_metrics(out, layouts, real_summary(conditions))

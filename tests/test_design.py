@@ -317,3 +317,14 @@ def test_a_region_too_large_for_memory_is_refused_up_front_with_what_it_needs(mo
     monkeypatch.setattr(design, "available_memory_bytes", lambda: 1000)
     with pytest.raises(StreetlibError, match=r"a region of 128 x 128 px .* needs about 0\.0 GiB"):
         load_conditions(tmp_path / "cond")
+
+
+def test_a_street_share_the_model_cannot_take_is_one_line_and_writes_nothing(tmp_path, real_region, capsys):
+    from streetlib.cli import main
+
+    save_conditions(tmp_path / "cond", real_region)
+    out = tmp_path / "designs"
+    assert main(["design", "--conditions", str(tmp_path / "cond"), "--street-share", "0.1", "--out", str(out), "--quiet"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert "\n" not in error and "--street-share" in error and "--checkpoint" in error
+    assert not out.exists()

@@ -538,6 +538,18 @@ def test_a_street_share_input_reaches_g_and_is_refused_by_a_model_without_one(tr
         synth.generate(tile, n=1, street_share=30.0)
     with pytest.raises(StreetlibError, match="not trained with a street share input"):
         load_synthesizer(gan.last).generate(tile, n=1, street_share=0.3)
+    # streetlib design asks the same share of a region, and refuses it before writing anything
+    from streetlib.design import RegionConditions, design_region, synthesize_region
+
+    region = RegionConditions(landuse=tile.landuse, population=tile.population, elevation=tile.elevation,
+                              transform=tile.transform, crs=tile.crs)
+    told = synthesize_region(synth, region, dropout=0.0, street_share=0.3, progress=False)
+    assert not np.array_equal(told, synthesize_region(synth, region, dropout=0.0, progress=False))
+    for model, share, message in ((load_synthesizer(gan.last), 0.3, "not trained with a street share input"),
+                                  (synth, 1.5, "0..1")):
+        with pytest.raises(StreetlibError, match=message):
+            design_region(model, region, tmp_path / "refused", n=1, street_share=share, progress=False)
+        assert not (tmp_path / "refused").exists()
 
 
 def test_diversity_term_needs_a_latent_code(data, tmp_path):

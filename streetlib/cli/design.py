@@ -28,6 +28,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="test-time dropout rate (default: the rate G was trained with; the paper samples at 0.95)")
     parser.add_argument("--where", default="all", help="dropout blocks: all, structure, texture or names like res0,up1")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--street-share", type=float, default=None,
+                        help="share of the region's pixels that should be street, 0..1, for a model trained with "
+                             "generator.street_share_input (the median real tile: 0.094 in a US suburb, 0.19 in "
+                             "Geneva; default: as much as the conditions say)")
     parser.add_argument("--no-repair", action="store_true", help="keep the extracted graph as is (paper fidelity)")
     parser.add_argument("--scene", action="store_true",
                         help="also write each layout as a 3D city: design_XX.glb and a viewer page design_XX.html")
@@ -67,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"region {cols} x {rows} px ({conditions.area_km2:.2f} km², {conditions.crs}); designing {args.n} layouts")
     table = design_region(
         synth, conditions, args.out, n=args.n, dropout=args.dropout, where=where, seed=args.seed,
-        repair=not args.no_repair, progress=not args.quiet, scene=args.scene,
+        repair=not args.no_repair, progress=not args.quiet, scene=args.scene, street_share=args.street_share,
     )
     columns = {
         "vertex_count": ("vertices", "{:.0f}"),
