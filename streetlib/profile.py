@@ -232,6 +232,10 @@ class Phase:
     # cGAN only, with generator.street_share_input: the share of items for which G is not told the paired tile's
     # street share (so that a model asked for none still draws what the conditions say)
     street_share_dropout: float = 0.5
+    # cGAN only, with generator.street_share_input and density_weight: extra weight of the street-share term on
+    # the items told their share, so that a G told the amount draws it against the other terms (the junction
+    # term adds street); 0 = every item alike
+    told_density_weight: float = 0.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -309,6 +313,8 @@ class Profile:
                                      "a share), density_cell_px >= 1 and junction_reach_px >= 2")
             if not 0 <= p.street_share_dropout <= 1:
                 raise StreetlibError(f"{where}: {phase}.street_share_dropout must be in [0, 1]")
+            if p.told_density_weight < 0:
+                raise StreetlibError(f"{where}: {phase}.told_density_weight must be >= 0 (0 = off)")
             if not 0 <= p.ema_decay < 1:
                 raise StreetlibError(f"{where}: {phase}.ema_decay must be in [0, 1) (0 turns the average off)")
 
@@ -325,6 +331,10 @@ class Profile:
         if self.train_cgan.density_weight > 0 and self.tile_size_px % self.train_cgan.density_cell_px:
             raise StreetlibError(f"{where}: train_cgan.density_cell_px ({self.train_cgan.density_cell_px}) must divide "
                                  f"tile_size_px ({self.tile_size_px})")
+        if self.train_cgan.told_density_weight > 0 and not (self.generator.street_share_input
+                                                             and self.train_cgan.density_weight > 0):
+            raise StreetlibError(f"{where}: train_cgan.told_density_weight needs generator.street_share_input (items "
+                                 "told their share) and train_cgan.density_weight > 0 (the term it weighs)")
         if self.train_cgan.diversity_weight > 0 and self.generator.latent_channels < 1:
             raise StreetlibError(f"{where}: train_cgan.diversity_weight needs generator.latent_channels >= 1 "
                                  "(a term on two latent codes needs a latent code)")

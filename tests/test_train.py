@@ -648,6 +648,24 @@ def test_junction_term_counts_branches_not_street(trained, tmp_path):
     assert (losses["junctions"] >= 0).all() and losses["junctions"].notna().all()
 
 
+def test_told_density_term_charges_only_the_items_told_their_share(trained, tmp_path):
+    profile, ae, _ = trained
+    with pytest.raises(StreetlibError, match="told_density_weight needs generator.street_share_input"):
+        profile.replace(train_cgan=dataclasses.replace(profile.train_cgan, density_weight=1.0, told_density_weight=3.0))
+    asked = profile.replace(generator=dataclasses.replace(profile.generator, street_share_input=True))
+    with pytest.raises(StreetlibError, match="and train_cgan.density_weight > 0"):
+        asked.replace(train_cgan=dataclasses.replace(profile.train_cgan, told_density_weight=3.0))
+    logged = {}
+    for untold in (0.0, 1.0):
+        run = asked.replace(run=str(tmp_path / f"untold_{untold}"), train_cgan=dataclasses.replace(
+            profile.train_cgan, steps=2, density_weight=1.0, density_cell_px=8, told_density_weight=3.0,
+            street_share_dropout=untold))
+        logged[untold] = read_losses(train_cgan(run, autoencoder=ae.best, progress=False).losses)
+    # every item told: the extra term is the street-share term itself; none told: it is nothing
+    assert np.allclose(logged[0.0]["told_density"], logged[0.0]["density"], rtol=1e-5)
+    assert (logged[0.0]["told_density"] > 0).all() and (logged[1.0]["told_density"] == 0).all()
+
+
 def test_per_street_diversity_does_not_reward_more_streets_as_such():
     from streetlib.train.losses import diversity_ratio, street_disagreement
 

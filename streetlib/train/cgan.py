@@ -218,7 +218,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         columns = ["step", "seconds", "lr", "loss_d", "loss_g", "d_real", "d_fake", "l1"]
         columns += [name for name, weight in (("cldice", phase.cldice_weight), ("feature_matching",
                     phase.feature_matching_weight), ("diversity", phase.diversity_weight), ("density", phase.density_weight),
-                    ("junctions", phase.junction_weight)) if weight > 0]
+                    ("junctions", phase.junction_weight), ("told_density", phase.told_density_weight)) if weight > 0]
         log = LossLog(out / "losses.csv", columns, resume_step=state.step if resume else None)
     validation = Validation(profile, data_dir, out, resume_step=state.step if resume else None) \
         if process.main and phase.validate_every else None
@@ -251,7 +251,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                            density_weight=phase.density_weight, density_cell_px=phase.density_cell_px,
                            junction_weight=phase.junction_weight, junction_reach_px=phase.junction_reach_px,
                            junction_per_street=phase.junction_per_street,
-                           street_share_dropout=phase.street_share_dropout, generator_loss=generator_loss)
+                           street_share_dropout=phase.street_share_dropout,
+                           told_density_weight=phase.told_density_weight, generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
         sched_g.step()
         sched_d.step()
@@ -386,6 +387,7 @@ def cgan_step(
     junction_reach_px: int = 5,
     junction_per_street: bool = False,
     street_share_dropout: float = 0.5,
+    told_density_weight: float = 0.0,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
 ) -> dict[str, torch.Tensor]:
     """One training step of the cGAN: one D step, then one G step (the paper's alternation).
@@ -421,6 +423,8 @@ def cgan_step(
         junctions per tile pixel or per street pixel; 0 = the paper)
     street_share_dropout : where the encoder appends the street share asked for
         (``encoder.street_share_input``), the share of tiles not told their real tile's share
+    told_density_weight : extra weight of the street-share term on the tiles told their share (its mean
+        over those tiles, times their share of the batch, so that the weight compares with ``density_weight``)
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
         scales, the mean over scales
 
@@ -428,7 +432,8 @@ def cgan_step(
     -------
     detached scalar tensors ``loss_d``, ``loss_g``, ``d_real``, ``d_fake`` (mean patch
     scores of the finest scale in the D step), ``l1`` (mean |G(F) - y|, logged even when not
-    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density``, ``junctions`` where those terms are on.
+    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density``, ``junctions``, ``told_density``
+    where those terms are on.
     """
     generator = unwrap(g)
     rich = feature_matching_weight > 0 or getattr(unwrap(d), "coarse", None) is not None
@@ -481,6 +486,12 @@ def cgan_step(
         shortfall = density_loss(fake, real, density_cell_px)
         loss_g = loss_g + density_weight * shortfall
         out["density"] = shortfall.detach()
+    if told_density_weight > 0:
+        told = ~torch.isnan(share)
+        held = density_loss(fake[told], real[told], density_cell_px) * told.float().mean() if told.any() \
+            else fake.new_zeros(())
+        loss_g = loss_g + told_density_weight * held
+        out["told_density"] = held.detach()
     if junction_weight > 0:
         junctions = junction_loss(fake, real, junction_reach_px, per_street=junction_per_street)
         loss_g = loss_g + junction_weight * junctions
