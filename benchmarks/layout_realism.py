@@ -68,7 +68,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from condition_response import uniform_tile  # noqa: E402
 from sample_quality import disjoint_tiles  # noqa: E402
-from validate_checkpoints import add_encoder_padding_flag, load_as_asked  # noqa: E402
+from validate_checkpoints import add_encoder_padding_flag, asked_shares, load_as_asked  # noqa: E402
 
 from streetlib.legend import COMMERCIAL, RESIDENTIAL  # noqa: E402
 
@@ -188,11 +188,13 @@ def window_agreement(raster: np.ndarray, window_px: int) -> float:
 
 
 def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, region_px: int = 0,
-             erase_landuse: bool = False, where: str = "all") -> dict[str, float]:
+             erase_landuse: bool = False, where: str = "all", shares: dict[int, float] | None = None) -> dict[str, float]:
     """One model on the tiles (and on uniform tiles): the summary, agreement and uniform-tile numbers.
 
     ``erase_landuse``: G sees each tile's land use erased as training's ``loader.landuse_dropout``
-    erases it (a city nobody mapped, with its population); the layouts are scored against the real tile."""
+    erases it (a city nobody mapped, with its population); the layouts are scored against the real tile.
+    ``shares``: the street share asked of each real tile (by ``id``, ``--street-share``); uniform tiles
+    and the region are asked nothing."""
     from tqdm.auto import tqdm
 
     from streetlib.train.data import erase_landuse as erase
@@ -200,7 +202,8 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
     rows, agreement, chance = [], [], []
     for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
         seen = dataclasses.replace(tile, landuse=erase(tile.landuse, tile.population)) if erase_landuse else tile
-        rasters = synth.sample(seen, n=samples, dropout=dropout, where=where, seed=seed + i)
+        rasters = synth.sample(seen, n=samples, dropout=dropout, where=where, seed=seed + i,
+                               street_share=None if shares is None else shares[id(tile)])
         rows += [dict(tile_row(r, tile), tile=i) for r in rasters]
         if samples >= 2:
             agreement.append(pair_agreement(rasters[0], rasters[1]))
@@ -293,6 +296,9 @@ def main(argv=None) -> int:
     parser.add_argument("--erase-landuse", action="store_true",
                         help="G sees every populated tile's land use erased but water and parkland (as "
                              "loader.landuse_dropout trains it): a mapped area seen as an unmapped city would be")
+    parser.add_argument("--street-share", choices=("none", "area"), default="none",
+                        help="for models trained with generator.street_share_input: ask each real tile for the median "
+                             "street share of its area's scored tiles (one number per city); uniform tiles are asked nothing")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args(argv)
     if args.dropout_where != "all" and args.region_km > 0:
@@ -300,13 +306,14 @@ def main(argv=None) -> int:
 
     import torch
 
-    from streetlib.tileset import load_manifest, read_tile, spread, tile_ids
+    from streetlib.tileset import load_manifest, read_tile, spread, tile_areas, tile_ids
 
     torch.set_num_threads(args.threads)
     manifest = load_manifest(args.data)
     ids = disjoint_tiles(manifest, tile_ids(manifest, args.split))
     ids = spread(ids, args.tiles)
     tiles = [read_tile(args.data, i, manifest) for i in ids]
+    shares = None if args.street_share == "none" else asked_shares(tiles, tile_areas(manifest, ids), args.street_share)
     real_rows = [tile_row(t.streets, t) for t in tiles]
     real = summary(real_rows)
     residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
@@ -320,7 +327,8 @@ def main(argv=None) -> int:
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,
-                                       region_px=region_px, erase_landuse=args.erase_landuse, where=args.dropout_where)
+                                       region_px=region_px, erase_landuse=args.erase_landuse, where=args.dropout_where,
+                                       shares=shares)
     regions = {name: r.pop("uniform_region") for name, r in results.items() if "uniform_region" in r}
     rows = {name: r.pop("rows") for name, r in results.items() if "rows" in r}
     if args.region_figure and regions:
