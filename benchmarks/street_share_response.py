@@ -3,7 +3,8 @@
 Each checkpoint draws one layout of each of ``--tiles`` tiles of ``--split`` (spread evenly, the
 validation's seeds: ``--seed`` + index) asked nothing, and asked each share of ``--shares``; the
 table gives the street share drawn (pixels above the scoring threshold) per area, asked against drawn, and, asked each
-tile's own real share, the rank correlation of drawn with real over the tiles. ``--sheet`` draws
+tile's own real share, G's soft share (the mean of its output on a 0-1 scale, what the amount term holds)
+and the rank correlation of drawn with real over the tiles. ``--sheet`` draws
 the tile nearest each of the two largest areas' median real share, at every share asked (PNG and
 PDF).
 
@@ -23,12 +24,16 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 
-def drawn_share(synth, tile, seed: int, share: float | None) -> float:
-    import numpy as np
-
+def drawn_shares(synth, tile, seed: int, share: float | None) -> tuple[float, float]:
+    """(thresholded, soft) street share of one layout: the share of its pixels scored as street, and
+    the mean of G's output on a 0-1 scale, which the amount term holds; they differ where G's
+    strokes or background are grey."""
+    from streetlib.encoding import target_to_streets
     from streetlib.quality import STREET_THRESHOLD
 
-    return float(np.mean(synth.sample(tile, n=1, seed=seed, street_share=share)[0] > STREET_THRESHOLD))
+    raw = synth.generate(tile, n=1, seed=seed, street_share=share)
+    thresholded = (target_to_streets(raw.unsqueeze(1))[0] > STREET_THRESHOLD).mean()
+    return float(thresholded), float(((raw[0] + 1) / 2).mean())
 
 
 def main(argv=None) -> int:
@@ -47,7 +52,7 @@ def main(argv=None) -> int:
     import torch
     from scipy.stats import spearmanr
     from tqdm import tqdm
-    from validate_checkpoints import areas_by_size
+    from validate_checkpoints import areas_by_size, label
 
     from streetlib.plot import plot_sample_rows, save_figure
     from streetlib.quality import STREET_THRESHOLD
@@ -69,14 +74,15 @@ def main(argv=None) -> int:
         synth = load_synthesizer(path)
         asks = [("nothing", None)] + [(f"{s:g}", s) for s in args.shares]
         per_tile = {name: [share] * len(tiles) for name, share in asks} | {"own": [float(r) for r in real]}
-        drawn = {name: np.array([drawn_share(synth, t, args.seed + i, s) for i, (t, s) in enumerate(zip(tiles, shares))])
-                 for name, shares in tqdm(per_tile.items(), desc=Path(path).name, unit="share")}
+        both = {name: np.array([drawn_shares(synth, t, args.seed + i, s) for i, (t, s) in enumerate(zip(tiles, shares))])
+                for name, shares in tqdm(per_tile.items(), desc=Path(path).name, unit="share")}
+        drawn = {name: values[:, 0] for name, values in both.items()} | {"own, soft": both["own"][:, 1]}
         for name, values in drawn.items():
-            label = "each tile's own real share" if name == "own" else name
-            print(f"| {Path(path).name} | {label} | " + " | ".join(f"{values[areas == a].mean():.3f}" for a in names)
+            asked = {"own": "each tile's own real share", "own, soft": "the same, G's soft share"}.get(name, name)
+            print(f"| {label(path)} | {asked} | " + " | ".join(f"{values[areas == a].mean():.3f}" for a in names)
                   + f" | {values.mean():.3f} |")
         rho_own, rho_nothing = spearmanr(drawn["own"], real)[0], spearmanr(drawn["nothing"], real)[0]
-        print(f"\n{Path(path).name}: rank correlation of drawn with real share over the tiles, asked each tile's own "
+        print(f"\n{label(path)}: rank correlation of drawn with real share over the tiles, asked each tile's own "
               f"{rho_own:.2f}, asked nothing {rho_nothing:.2f}\n")
         if args.sheet:
             sheet = []
