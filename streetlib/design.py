@@ -358,7 +358,6 @@ def synthesize_region(
     -------
     uint8 array (n, H, W), 0..255, > 127 street, on the conditions' grid.
     """
-    check_street_share(synth, street_share)
     out = np.zeros((n, *conditions.shape), dtype=np.uint8)
     for k, raster in enumerate(_region_rasters(synth, conditions, n=n, dropout=dropout, where=where, seed=seed,
                                                core_px=core_px, progress=progress, street_share=street_share)):
@@ -368,6 +367,7 @@ def synthesize_region(
 
 def _region_rasters(synth, conditions: RegionConditions, *, n, dropout, where, seed, core_px, progress, street_share):
     """:func:`synthesize_region`'s rasters one by one, the conditions encoded once for all of them."""
+    check_street_share(synth, street_share)
     from streetlib.nn.autoencoder import SCALE
     from streetlib.regions import generate_region
 
@@ -502,7 +502,6 @@ def iter_layouts(
     the next is computed; :func:`design_region` writes them all. ``street_share``: see
     :func:`check_street_share`.
     """
-    check_street_share(synth, street_share)
     rasters = _region_rasters(synth, conditions, n=n, dropout=dropout, where=where, seed=seed, core_px=DEFAULT_CORE_PX,
                               progress=progress, street_share=street_share)
     for k, raster in enumerate(rasters):

@@ -423,8 +423,9 @@ def cgan_step(
         junctions per tile pixel or per street pixel; 0 = the paper)
     street_share_dropout : where the encoder appends the street share asked for
         (``encoder.street_share_input``), the share of tiles not told their real tile's share
-    told_density_weight : extra weight of the street-share term on the tiles told their share (its mean
-        over those tiles, times their share of the batch, so that the weight compares with ``density_weight``)
+    told_density_weight : extra weight of the street-share term on the tiles told their share (its sum
+        over those tiles over the batch size, so that the weight compares with ``density_weight``;
+        with ``density_weight`` > 0 only)
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
         scales, the mean over scales
 
@@ -483,15 +484,14 @@ def cgan_step(
         loss_g = loss_g + feature_matching_weight * matching
         out["feature_matching"] = matching.detach()
     if density_weight > 0:
-        shortfall = density_loss(fake, real, density_cell_px)
+        per_tile = density_loss(fake, real, density_cell_px, per_tile=True)
+        shortfall = per_tile.mean()
         loss_g = loss_g + density_weight * shortfall
         out["density"] = shortfall.detach()
-    if told_density_weight > 0:
-        told = ~torch.isnan(share)
-        held = density_loss(fake[told], real[told], density_cell_px) * told.float().mean() if told.any() \
-            else fake.new_zeros(())
-        loss_g = loss_g + told_density_weight * held
-        out["told_density"] = held.detach()
+        if told_density_weight > 0:  # the same term again on the tiles told their share (0 on the rest)
+            held = torch.mean(per_tile * ~torch.isnan(share))
+            loss_g = loss_g + told_density_weight * held
+            out["told_density"] = held.detach()
     if junction_weight > 0:
         junctions = junction_loss(fake, real, junction_reach_px, per_street=junction_per_street)
         loss_g = loss_g + junction_weight * junctions

@@ -84,17 +84,18 @@ def gaussian_blur(x: torch.Tensor, sigma_px: float) -> torch.Tensor:
     return F.conv2d(F.pad(x, (radius, radius, 0, 0), mode="reflect"), cols, groups=channels)
 
 
-def density_loss(fake: torch.Tensor, real: torch.Tensor, cell_px: int) -> torch.Tensor:
+def density_loss(fake: torch.Tensor, real: torch.Tensor, cell_px: int, *, per_tile: bool = False) -> torch.Tensor:
     """Mean |street share of G's tile - street share of the real tile| over cells of ``cell_px`` x ``cell_px``.
 
     Parameters
     ----------
     fake, real : (B, 1, S, S) layouts in [-1, 1]; S a multiple of ``cell_px``
     cell_px : side of a cell in pixels (16 px is 80 m at the paper's 5 m/px)
+    per_tile : return each tile's mean over its cells, (B,), instead of the mean over the batch
 
     Returns
     -------
-    scalar float tensor in [0, 1]; no gradient reaches ``real``. Unlike a per-pixel L1 it does not say
+    float tensor in [0, 1], scalar or (B,); no gradient reaches ``real``. Unlike a per-pixel L1 it does not say
     where a street goes inside a cell, only how much street the cell holds: the adversarial loss
     keeps the shapes, this term keeps G from drawing a few long curves where the real tile is dense.
 
@@ -106,7 +107,8 @@ def density_loss(fake: torch.Tensor, real: torch.Tensor, cell_px: int) -> torch.
     """
     street = torch.cat([fake.float(), real.detach().float()])
     shares = F.avg_pool2d((street + 1) / 2, cell_px).chunk(2)
-    return torch.mean(torch.abs(shares[0] - shares[1]))
+    per_cell = torch.abs(shares[0] - shares[1])
+    return per_cell.mean(dim=(1, 2, 3)) if per_tile else per_cell.mean()
 
 
 def ray_offsets(radius_px: int) -> list[list[tuple[int, int]]]:
