@@ -1,6 +1,7 @@
 """How well the junction term's count (streetlib.train.losses.junction_share) stands for the junctions
-of the extracted street graph: on real tiles, tile by tile; for each checkpoint, its layouts' count and
-junctions over the real tiles'.
+of the extracted street graph, or with ``--count dead-ends`` the dead-end term's
+(streetlib.train.losses.dead_end_share) for its dead ends and its largest piece: on real tiles, tile by
+tile; for each checkpoint, its layouts' count and graph statistics over the real tiles'.
 
     .venv/bin/python benchmarks/junction_proxy.py --data data/world_model --split train --tiles 200 \
         --checkpoint world --checkpoint runs/bench/cand_zs_seed3_24000.pt
@@ -23,46 +24,81 @@ def main(argv=None) -> int:
     parser.add_argument("--radius-px", type=int, action="append", help="ray lengths to compare (default 5, 4, 6)")
     parser.add_argument("--checkpoint", action="append", default=[], help="a model to measure at the first radius")
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--count", choices=("junctions", "dead-ends"), default="junctions")
+    parser.add_argument("--street-share", choices=("none", "area"), default="none",
+                        help="what a share-input checkpoint is told (validate_checkpoints.py's --street-share)")
     args = parser.parse_args(argv)
 
     import numpy as np
     import torch
     from scipy.stats import pearsonr, spearmanr
-    from validate_checkpoints import load_as_asked, scored_tiles
+    from validate_checkpoints import AskedShare, asked_shares, load_as_asked, scored_tiles
 
     from streetlib.quality import STREET_THRESHOLD, raster_scores
-    from streetlib.train.losses import junction_share
+    from streetlib.train.losses import dead_end_share, junction_share
 
     torch.set_num_threads(args.threads)
     radii = args.radius_px or [5, 4, 6]
-    tiles, real_rows, _ = scored_tiles(args.data, args.split, args.tiles, 0)
-    junctions = np.array([r["intersection_count"] for r in real_rows])
+    tiles, real_rows, areas = scored_tiles(args.data, args.split, args.tiles, 0)
+    share_of = junction_share if args.count == "junctions" else dead_end_share
+    label = "junction" if args.count == "junctions" else "dead-end"
+    # what the count stands for in the extracted graph: junctions; or the share of its nodes that are dead
+    # ends (degree 1; validate_checkpoints.py's "dead ends / real") and the share of the street length in the
+    # largest piece, which breaking a street into pieces lowers
+    if args.count == "junctions":
+        graph = {"junctions": lambda r: r["intersection_count"]}
+    else:
+        graph = {"dead-end share of nodes": lambda r: r["dead_end_share"],
+                 "largest piece": lambda r: r["largest_component_length_share"]}
 
-    def counts(rasters: list[np.ndarray], radius_px: int) -> np.ndarray:
+    def counts(rasters: list[np.ndarray], radius_px: int, **options) -> np.ndarray:
         street = torch.tensor(np.stack(rasters)[:, None] > STREET_THRESHOLD, dtype=torch.float32)
-        return junction_share(street, radius_px).numpy()
+        return share_of(street, radius_px, **options).numpy()
+
+    # dead ends also counted inside the tile alone: a street that leaves the tile runs on beyond it
+    inside = {"border_ends": False} if args.count == "dead-ends" else None
+
+    def column(rows, name) -> np.ndarray:
+        return np.array([graph[name](r) for r in rows], dtype=float)
 
     real_rasters = [t.streets for t in tiles]
-    print(f"{len(tiles)} tiles of {args.split} in {args.data}; real junctions per tile {junctions.mean():.1f}\n")
-    print("| rays (px) | Pearson | Spearman | junction share, mean | junction pixels per junction |")
-    print("| ---: | ---: | ---: | ---: | ---: |")
+    first = next(iter(graph))
+    print(f"{len(tiles)} tiles of {args.split} in {args.data}; real {first} per tile {np.nanmean(column(real_rows, first)):.1f}\n")
+    print("| rays (px) | " + " | ".join(f"Pearson, Spearman with {name}" for name in graph) + f" | {label} share, mean |")
+    print("| ---: | " + " | ".join("---:" for _ in graph) + " | ---: |")
     real_shares = {radius: counts(real_rasters, radius) for radius in radii}
     for radius, share in real_shares.items():
-        per_junction = share.sum() * tiles[0].streets.size / max(junctions.sum(), 1)
-        print(f"| {radius} | {pearsonr(share, junctions)[0]:.3f} | {spearmanr(share, junctions)[0]:.3f} | "
-              f"{share.mean():.4f} | {per_junction:.0f} |")
+        cells = []
+        for name in graph:
+            values = column(real_rows, name)
+            kept = np.isfinite(values)
+            cells.append(f"{pearsonr(share[kept], values[kept])[0]:.3f}, {spearmanr(share[kept], values[kept])[0]:.3f}")
+        print(f"| {radius} | " + " | ".join(cells) + f" | {share.mean():.4f} |")
     if args.checkpoint:
         real_street = np.mean([r["street_pixel_share"] for r in real_rows])
         real_share = real_shares[radii[0]].sum()
-        print(f"\n| checkpoint | junctions / real | junction share / real (rays of {radii[0]} px) | street share / real |")
-        print("| --- | ---: | ---: | ---: |")
+        real_inside = counts(real_rasters, radii[0], **inside).sum() if inside else None
+        shares = None if args.street_share == "none" else asked_shares(tiles, areas, args.street_share)
+        heads = ["junctions / real"] if args.count == "junctions" else [f"{name}: drawn (real)" for name in graph]
+        print(f"\nasked {args.street_share}\n\n| checkpoint | " + " | ".join(heads)
+              + f" | {label} share / real (rays of {radii[0]} px)" + (" | inside the tile / real" if inside else "")
+              + " | street share / real |")
+        print("| --- | " + " | ".join("---:" for _ in graph) + " | ---: |" + (" ---: |" if inside else "") + " ---: |")
         for path in args.checkpoint:
             synth = load_as_asked(path, None)
+            synth = AskedShare(synth, shares) if shares is not None else synth
             drawn = [synth.sample(t, n=1, seed=i)[0] for i, t in enumerate(tiles)]
             rows = [raster_scores(r, t, seed=i) for i, (r, t) in enumerate(zip(drawn, tiles))]
-            drawn_junctions = sum(r["intersection_count"] for r in rows)
+            # for junctions the totals' ratio, as in "A junction term"; for dead ends and pieces per tile means
+            if args.count == "junctions":
+                cells = [f"{column(rows, first).sum() / column(real_rows, first).sum():.2f}"]
+            else:
+                cells = [f"{np.nanmean(column(rows, name)):.2f} ({np.nanmean(column(real_rows, name)):.2f})" for name in graph]
             street = np.mean([r["street_pixel_share"] for r in rows]) / real_street
-            print(f"| {path} | {drawn_junctions / junctions.sum():.2f} | {counts(drawn, radii[0]).sum() / real_share:.2f} | {street:.2f} |")
+            cells.append(f"{counts(drawn, radii[0]).sum() / real_share:.2f}")
+            if inside:
+                cells.append(f"{counts(drawn, radii[0], **inside).sum() / real_inside:.2f}")
+            print(f"| {path} | " + " | ".join(cells) + f" | {street:.2f} |")
     return 0
 
 

@@ -648,6 +648,54 @@ def test_junction_term_counts_branches_not_street(trained, tmp_path):
     assert (losses["junctions"] >= 0).all() and losses["junctions"].notna().all()
 
 
+def test_dead_end_count_sees_cut_streets_and_marks():
+    from streetlib.train.losses import dead_end_share
+
+    grid = -torch.ones(1, 1, 64, 64)
+    for c in (16, 44):
+        grid[..., c:c + 3, 8:56] = 1.0
+        grid[..., 8:56, c:c + 3] = 1.0
+    broken = grid.clone()
+    broken[..., 16:19, 26:34] = -1.0  # one street cut: two more ends
+    dots = grid.clone()
+    dots[..., 30, 4:60:6] = 1.0  # marks too short to run anywhere: ends on both sides
+    shares = [float(dead_end_share((y + 1) / 2, 5)) for y in (grid, broken, dots)]
+    assert shares[0] < shares[1] and shares[2] > shares[0]
+    # the grid's eight ends and the cut's two each count about alike
+    assert shares[1] - shares[0] == pytest.approx(shares[0] / 4, rel=0.3)
+    across = -torch.ones(1, 1, 64, 64)
+    across[..., 30:33, :] = 1.0  # one street through the tile: ends at both borders, none inside
+    assert float(dead_end_share((across + 1) / 2, 5)) > 0
+    assert float(dead_end_share((across + 1) / 2, 5, border_ends=False)) == 0.0
+
+
+def test_bridge_term_joins_pieces_that_nearly_meet(trained, tmp_path):
+    from streetlib.train.losses import bridge_loss, bridge_mask
+
+    real = -torch.ones(1, 1, 64, 64)
+    real[..., 30:33, 4:60] = 1.0  # one street across
+    near = real.clone()
+    near[..., 30:33, 28:34] = -1.0  # cut 6 px wide: two pieces that nearly meet
+    far = -torch.ones(1, 1, 64, 64)
+    far[..., 10:13, 4:60] = 1.0
+    far[..., 50:53, 4:30] = 1.0  # a second street 37 px away: apart, as streets that meet beyond the tile
+    fake = near.clone().requires_grad_()
+    bridge_loss(fake, real, 12).backward()
+    gap = fake.grad[..., 28:35, 28:34]
+    assert gap.lt(0).sum() >= 12 and fake.grad[..., :20, :].abs().sum() == 0  # pulls the gap to street, only it
+    assert float(bridge_loss(far, real, 12)) == 0.0
+    assert float(bridge_loss(near, near, 12)) == 0.0  # the real tile is in the same two pieces: nothing to join
+    layout = ((near + 1) / 2)[0, 0].numpy()
+    assert not bridge_mask(layout, 5).any() and bridge_mask(layout, 12)[30:33, 28:34].any(axis=0).all()
+    with pytest.raises(StreetlibError, match="bridge_reach_px must be a distance >= 1"):
+        trained[0].replace(train_cgan=dataclasses.replace(trained[0].train_cgan, bridge_weight=1.0, bridge_reach_px=0.0))
+    profile, ae, _ = trained
+    joined = profile.replace(run=str(tmp_path / "bridges"),
+                             train_cgan=dataclasses.replace(profile.train_cgan, steps=2, bridge_weight=5.0))
+    losses = read_losses(train_cgan(joined, autoencoder=ae.best, progress=False).losses)
+    assert (losses["bridges"] >= 0).all() and losses["bridges"].notna().all()
+
+
 def test_told_density_term_charges_only_the_items_told_their_share(trained, tmp_path):
     profile, ae, _ = trained
     with pytest.raises(StreetlibError, match="told_density_weight needs generator.street_share_input"):

@@ -69,6 +69,7 @@ from streetlib.train.loop import (
     write_config,
 )
 from streetlib.train.losses import (
+    bridge_loss,
     cldice_loss,
     density_loss,
     diversity_ratio,
@@ -218,7 +219,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         columns = ["step", "seconds", "lr", "loss_d", "loss_g", "d_real", "d_fake", "l1"]
         columns += [name for name, weight in (("cldice", phase.cldice_weight), ("feature_matching",
                     phase.feature_matching_weight), ("diversity", phase.diversity_weight), ("density", phase.density_weight),
-                    ("junctions", phase.junction_weight), ("told_density", phase.told_density_weight)) if weight > 0]
+                    ("junctions", phase.junction_weight), ("bridges", phase.bridge_weight),
+                    ("told_density", phase.told_density_weight)) if weight > 0]
         log = LossLog(out / "losses.csv", columns, resume_step=state.step if resume else None)
     validation = Validation(profile, data_dir, out, resume_step=state.step if resume else None) \
         if process.main and phase.validate_every else None
@@ -250,7 +252,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                            diversity_per_street=phase.diversity_per_street,
                            density_weight=phase.density_weight, density_cell_px=phase.density_cell_px,
                            junction_weight=phase.junction_weight, junction_reach_px=phase.junction_reach_px,
-                           junction_per_street=phase.junction_per_street,
+                           junction_per_street=phase.junction_per_street, bridge_weight=phase.bridge_weight,
+                           bridge_reach_px=phase.bridge_reach_px,
                            street_share_dropout=phase.street_share_dropout,
                            told_density_weight=phase.told_density_weight, generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
@@ -386,6 +389,8 @@ def cgan_step(
     junction_weight: float = 0.0,
     junction_reach_px: int = 5,
     junction_per_street: bool = False,
+    bridge_weight: float = 0.0,
+    bridge_reach_px: float = 12.0,
     street_share_dropout: float = 0.5,
     told_density_weight: float = 0.0,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
@@ -421,6 +426,9 @@ def cgan_step(
     junction_weight, junction_reach_px, junction_per_street : weight of the junction term
         (:func:`streetlib.train.losses.junction_loss`, streets counted that run on for ``junction_reach_px``,
         junctions per tile pixel or per street pixel; 0 = the paper)
+    bridge_weight, bridge_reach_px : weight of the bridge term (:func:`streetlib.train.losses.bridge_loss`: the
+        street missing on the cheapest paths that would join G's pieces within ``bridge_reach_px`` to its
+        largest piece, where the real tile's largest piece holds more of its street; 0 = the paper)
     street_share_dropout : where the encoder appends the street share asked for
         (``encoder.street_share_input``), the share of tiles not told their real tile's share
     told_density_weight : extra weight of the street-share term on the tiles told their share (its sum
@@ -433,7 +441,7 @@ def cgan_step(
     -------
     detached scalar tensors ``loss_d``, ``loss_g``, ``d_real``, ``d_fake`` (mean patch
     scores of the finest scale in the D step), ``l1`` (mean |G(F) - y|, logged even when not
-    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density``, ``junctions``, ``told_density``
+    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density``, ``junctions``, ``bridges``, ``told_density``
     where those terms are on.
     """
     generator = unwrap(g)
@@ -496,6 +504,10 @@ def cgan_step(
         junctions = junction_loss(fake, real, junction_reach_px, per_street=junction_per_street)
         loss_g = loss_g + junction_weight * junctions
         out["junctions"] = junctions.detach()
+    if bridge_weight > 0:
+        bridges = bridge_loss(fake, real, bridge_reach_px)
+        loss_g = loss_g + bridge_weight * bridges
+        out["bridges"] = bridges.detach()
     if diversity_weight > 0:
         half = max(1, len(fake) // 2)
         with torch.no_grad():

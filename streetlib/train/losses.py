@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 
@@ -128,6 +129,35 @@ def ray_offsets(radius_px: int) -> list[list[tuple[int, int]]]:
     return rays
 
 
+def streets_leaving(street: torch.Tensor, radius_px: int, beyond: str = "constant") -> tuple[torch.Tensor, torch.Tensor]:
+    """Per pixel, how many streets leave it running on for ``radius_px``, and how much street its least
+    street ray holds (1 inside a blob wider than two rays, where no street leaves because all is street).
+
+    Parameters
+    ----------
+    street : (B, 1, S, S) street in [0, 1] (1 street)
+    radius_px : how far a street must run from the pixel to count
+    beyond : what lies outside the tile: ``constant``, no street; ``replicate``, its border pixels run on
+        (a street that leaves the tile runs on beyond it)
+
+    Returns
+    -------
+    (leaving, least_ray), both (B, 1, S, S) float tensors: ``leaving`` >= 0 (2 on a stroke, 3 at a T, 4
+    at a crossing, 1 at a street's end), ``least_ray`` in [0, 1]. A ray from the pixel is as much street
+    as its least street pixel; turning once round the rays, each street leaving the pixel is one rise, so
+    the sum of the rises counts them.
+    """
+    size = street.shape[-1]
+    padded = F.pad(street.float(), (radius_px,) * 4, mode=beyond)
+
+    def shifted(dy: int, dx: int) -> torch.Tensor:
+        return padded[..., radius_px + dy:radius_px + dy + size, radius_px + dx:radius_px + dx + size]
+
+    rays = torch.cat([torch.stack([shifted(dy, dx) for dy, dx in ray]).amin(dim=0) for ray in ray_offsets(radius_px)], dim=1)
+    leaving = torch.relu(rays - rays.roll(1, dims=1)).sum(dim=1, keepdim=True)
+    return leaving, rays.amin(dim=1, keepdim=True)
+
+
 def junction_share(street: torch.Tensor, radius_px: int) -> torch.Tensor:
     """Per tile, the share of its pixels that lie on a street from which three or more streets run on for
     ``radius_px``: a count of junctions (some 30 pixels each at 5 px, for streets 3-4 px wide) that has a gradient.
@@ -140,10 +170,8 @@ def junction_share(street: torch.Tensor, radius_px: int) -> torch.Tensor:
 
     Returns
     -------
-    (B,) float tensor, >= 0 (0 for a tile of strokes without branches). A ray from the
-    pixel is as much street as its least street pixel; turning once round the rays, each street
-    leaving the pixel is one rise, so the sum of the rises counts them: 2 on a stroke, 3 at a T, 4
-    at a crossing. Along rays, not on a circle: a circle also counts marks beside a stroke that
+    (B,) float tensor, >= 0 (0 for a tile of strokes without branches); the streets counted by
+    :func:`streets_leaving`. Along rays, not on a circle: a circle also counts marks beside a stroke that
     no street joins to it (benchmarks/RESULTS.md "A junction term"). On real tiles it ranks tiles
     as their extracted junctions do (Spearman 0.97 at 5 px).
 
@@ -155,17 +183,42 @@ def junction_share(street: torch.Tensor, radius_px: int) -> torch.Tensor:
     >>> float(junction_share(line, 5)), float(junction_share(dots, 5)), float(junction_share(cross, 5)) > 0
     (0.0, 0.0, True)
     """
-    size = street.shape[-1]
-    padded = F.pad(street.float(), (radius_px,) * 4)
-
-    def shifted(dy: int, dx: int) -> torch.Tensor:
-        return padded[..., radius_px + dy:radius_px + dy + size, radius_px + dx:radius_px + dx + size]
-
-    rays = torch.cat([torch.stack([shifted(dy, dx) for dy, dx in ray]).amin(dim=0) for ray in ray_offsets(radius_px)], dim=1)
-    leaving = torch.relu(rays - rays.roll(1, dims=1)).sum(dim=1, keepdim=True)
+    leaving, _ = streets_leaving(street, radius_px)
     # the gradient flows through the rays (how many streets leave a pixel), not through the pixel
     # itself: through it, a G short of junctions is paid to fill the corners of those it has
     return torch.mean(street.detach().float() * torch.relu(leaving - 2), dim=(1, 2, 3))
+
+
+def dead_end_share(street: torch.Tensor, radius_px: int, border_ends: bool = True) -> torch.Tensor:
+    """Per tile, the share of its pixels that lie on a street from which fewer than two streets run on for
+    ``radius_px``: the last ``radius_px`` of each street's end (counted once) and each mark too short to run
+    anywhere (counted twice). A measurement (benchmarks/junction_proxy.py ``--count dead-ends``): it told
+    that the junction term's layouts are in pieces without more ends than the real tiles, so no term on it
+    was trained (benchmarks/RESULTS.md "Pieces without ends").
+
+    Parameters
+    ----------
+    street : (B, 1, S, S) street in [0, 1] (1 street)
+    radius_px : see :func:`junction_share`
+    border_ends : count a street that leaves the tile as ending at its border (as on the real tile as on
+        G's); False: it runs on beyond the tile, so that only the ends inside the tile count
+
+    Returns
+    -------
+    (B,) float tensor, >= 0: near 0 for strokes that close on themselves (a pixel or two at a sharp corner,
+    where a ray leaves the stroke, counts). The rim of a blob wider than a street counts too (from its rim
+    a blob looks like a wide street's end); its inside does not.
+
+    Examples
+    --------
+    >>> ring = torch.zeros(1, 1, 32, 32); ring[..., 4:28, 4:28] = 1.0; ring[..., 7:25, 7:25] = 0.0
+    >>> broken = ring.clone(); broken[..., 4:7, 14:18] = 0.0  # the ring cut once: two ends
+    >>> round(float(dead_end_share(ring, 5)), 3), float(dead_end_share(broken, 5)) > 0.02
+    (0.004, True)
+    """
+    leaving, least_ray = streets_leaving(street, radius_px, "constant" if border_ends else "replicate")
+    # inside a blob every ray is street and none "leaves": not an end
+    return torch.mean(street.float() * (1 - least_ray) * torch.relu(2 - leaving), dim=(1, 2, 3))
 
 
 # street share below which a tile counts as this much street when junctions are held per street pixel:
@@ -204,6 +257,94 @@ def junction_loss(fake: torch.Tensor, real: torch.Tensor, radius_px: int, per_st
         shares = shares / street.mean(dim=(1, 2, 3)).clamp_min(JUNCTION_STREET_FLOOR)
     fake_share, real_share = shares.chunk(2)
     return torch.mean(torch.abs(fake_share - real_share))
+
+
+def bridge_mask(street: np.ndarray, reach_px: float, real_piece_share: float = 1.0, min_piece_px: int = 20) -> np.ndarray:
+    """The background pixels that would join a layout's pieces to its largest piece where they nearly meet.
+
+    Parameters
+    ----------
+    street : (S, S) float array in [0, 1] (1 street), not changed
+    reach_px : the widest gap bridged, as the cost of the cheapest path (1 per background pixel, about 0 along
+        street): a piece further from the largest than this stays apart, as real streets that meet beyond the
+        tile do
+    real_piece_share : the share of the paired real tile's street pixels in its largest piece; nothing is bridged
+        while the layout's largest piece holds at least that share
+    min_piece_px : pieces smaller than this are left to the other terms (a mark is no street to join)
+
+    Returns
+    -------
+    (S, S) bool array: the cheapest paths (:class:`skimage.graph.MCP_Geometric` through 1 - street) from each
+    piece within ``reach_px`` to the largest piece, widened by a pixel to a street's width, less what is
+    street already. Empty for one piece or none.
+
+    Examples
+    --------
+    >>> street = np.zeros((32, 32)); street[15:18, 2:14] = 1.0; street[15:18, 18:30] = 1.0  # a gap of 4 px
+    >>> gap = bridge_mask(street, 8)
+    >>> int(gap[:, 14:18].sum()), int(bridge_mask(street, 3).sum())  # a street's width across the gap; too far
+    (12, 0)
+    """
+    from scipy import ndimage
+    from skimage.graph import MCP_Geometric
+
+    joined = street > 0.5
+    labels, count = ndimage.label(joined, structure=np.ones((3, 3)))
+    bridge = np.zeros(joined.shape, bool)
+    if count < 2:
+        return bridge
+    sizes = np.bincount(labels.ravel())[1:]
+    largest = int(np.argmax(sizes)) + 1
+    if sizes[largest - 1] / sizes.sum() >= real_piece_share:  # as callers measure the real tile's share
+        return bridge
+    # the cost of a path is how much it is not street: grey pixels G nearly drew are cheap to bridge through
+    mcp = MCP_Geometric(np.clip(1.0 - street, 0.0, 1.0) + 1e-3)
+    cumulative, _ = mcp.find_costs(np.argwhere(labels == largest))
+    for piece in np.flatnonzero(sizes >= min_piece_px) + 1:
+        if piece == largest:
+            continue
+        nearest = np.unravel_index(np.argmin(np.where(labels == piece, cumulative, np.inf)), joined.shape)
+        if cumulative[nearest] <= reach_px:
+            for y, x in mcp.traceback(nearest):
+                bridge[y, x] = True
+    return ndimage.binary_dilation(bridge) & ~joined
+
+
+def bridge_loss(fake: torch.Tensor, real: torch.Tensor, reach_px: float) -> torch.Tensor:
+    """Mean over tiles of the street missing on the bridges that would join G's pieces to its largest piece
+    (:func:`bridge_mask`), as a share of the tile's pixels, where G's largest piece holds less of its street than
+    the real tile's does.
+
+    Parameters
+    ----------
+    fake, real : (B, 1, S, S) layouts in [-1, 1]
+    reach_px : see :func:`bridge_mask`
+
+    Returns
+    -------
+    scalar float tensor, >= 0; the gradient reaches only the bridge pixels, pulling them to street. Which pixels
+    is chosen without a gradient (the thresholded pieces and the cheapest paths between them); the amount of
+    street is left to the street-share term, so G is paid to draw what it draws as one network.
+
+    Examples
+    --------
+    >>> line = -torch.ones(1, 1, 32, 32); line[..., 15:18, 2:30] = 1.0
+    >>> broken = line.clone(); broken[..., 14:18] = -1.0
+    >>> float(bridge_loss(line, line, 8)), round(float(bridge_loss(broken, line, 8)) * 32 * 32)  # 14 px of bridge
+    (0.0, 14)
+    """
+    from scipy import ndimage
+
+    street = (fake.float() + 1) / 2
+    soft = street.detach().cpu().numpy()[:, 0]
+    truth = real.detach().cpu().numpy()[:, 0] > 0
+    masks = []
+    for tile, paired in zip(soft, truth):
+        labels, count = ndimage.label(paired, structure=np.ones((3, 3)))
+        share = np.bincount(labels.ravel())[1:].max() / paired.sum() if count else 1.0
+        masks.append(bridge_mask(tile, reach_px, real_piece_share=share))
+    mask = torch.from_numpy(np.stack(masks)[:, None]).to(street.device, street.dtype)
+    return torch.mean(mask * (1 - street), dim=(1, 2, 3)).mean()
 
 
 def diversity_ratio(first: torch.Tensor, second: torch.Tensor, z_first: torch.Tensor, z_second: torch.Tensor) -> torch.Tensor:
