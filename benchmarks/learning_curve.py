@@ -51,8 +51,8 @@ def main(argv=None) -> int:
     from streetlib.train import read_losses
 
     validation = read_losses(Path(args.run) / "cgan" / "validation.csv")
-    losses = read_losses(Path(args.run) / "cgan")
-    if args.out:
+    if args.out:  # the losses only for the run's own figure: a comparison needs its validation curve alone
+        losses = read_losses(Path(args.run) / "cgan")
         save_figure(plot_learning_curve(validation, losses, chosen_step=args.chosen,
                                         title=args.title or f"{args.run}: validation areas"), args.out)
     if args.compare:
