@@ -1,7 +1,7 @@
 """How well the junction term's count (streetlib.train.losses.junction_share) stands for the junctions
-of the extracted street graph, or with ``--count dead-ends`` the dead-end term's
-(streetlib.train.losses.dead_end_share) for its dead ends and its largest piece: on real tiles, tile by
-tile; for each checkpoint, its layouts' count and graph statistics over the real tiles'.
+of the extracted street graph, or with ``--count dead-ends`` how the count of ends along the same rays
+(streetlib.train.losses.dead_end_share) goes with the graph's dead ends and its largest piece: on real
+tiles, tile by tile; for each checkpoint, its layouts' count and graph statistics over the real tiles'.
 
     .venv/bin/python benchmarks/junction_proxy.py --data data/world_model --split train --tiles 200 \
         --checkpoint world --checkpoint runs/bench/cand_zs_seed3_24000.pt
@@ -64,8 +64,10 @@ def main(argv=None) -> int:
     real_rasters = [t.streets for t in tiles]
     first = next(iter(graph))
     print(f"{len(tiles)} tiles of {args.split} in {args.data}; real {first} per tile {np.nanmean(column(real_rows, first)):.1f}\n")
-    print("| rays (px) | " + " | ".join(f"Pearson, Spearman with {name}" for name in graph) + f" | {label} share, mean |")
-    print("| ---: | " + " | ".join("---:" for _ in graph) + " | ---: |")
+    per_junction = args.count == "junctions"  # the pixels one junction holds, as "A junction term" reports
+    print("| rays (px) | " + " | ".join(f"Pearson, Spearman with {name}" for name in graph) + f" | {label} share, mean |"
+          + (" junction pixels per junction |" if per_junction else ""))
+    print("| ---: | " + " | ".join("---:" for _ in graph) + " | ---: |" + (" ---: |" if per_junction else ""))
     real_shares = {radius: counts(real_rasters, radius) for radius in radii}
     for radius, share in real_shares.items():
         cells = []
@@ -73,7 +75,10 @@ def main(argv=None) -> int:
             values = column(real_rows, name)
             kept = np.isfinite(values)
             cells.append(f"{pearsonr(share[kept], values[kept])[0]:.3f}, {spearmanr(share[kept], values[kept])[0]:.3f}")
-        print(f"| {radius} | " + " | ".join(cells) + f" | {share.mean():.4f} |")
+        cells.append(f"{share.mean():.4f}")
+        if per_junction:
+            cells.append(f"{share.sum() * tiles[0].streets.size / max(column(real_rows, first).sum(), 1):.0f}")
+        print(f"| {radius} | " + " | ".join(cells) + " |")
     if args.checkpoint:
         real_street = np.mean([r["street_pixel_share"] for r in real_rows])
         real_share = real_shares[radii[0]].sum()
