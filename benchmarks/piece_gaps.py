@@ -38,31 +38,25 @@ def main(argv=None) -> int:
     from validate_checkpoints import AskedShare, asked_shares, load_as_asked, scored_tiles
 
     from streetlib.quality import STREET_THRESHOLD
-    from streetlib.train.losses import bridge_mask
+    from streetlib.train.losses import bridge_mask, largest_piece_share, street_pieces
 
     torch.set_num_threads(args.threads)
     tiles, _, areas = scored_tiles(args.data, args.split, args.tiles, 0)
+    real_shares = [largest_piece_share(t.streets > STREET_THRESHOLD) for t in tiles]
 
-    def pieces(street: np.ndarray):
-        labels, count = ndimage.label(street, structure=np.ones((3, 3)))
-        return labels, np.bincount(labels.ravel())[1:] if count else np.zeros(0, int)
-
-    def largest_share(street: np.ndarray) -> float:
-        _, sizes = pieces(street)
-        return sizes.max() / sizes.sum() if sizes.size else np.nan
+    def largest_share(street: np.ndarray) -> float:  # a tile without street has no largest piece to report
+        return largest_piece_share(street) if street.any() else np.nan
 
     def row(name: str, rasters: list[np.ndarray]) -> None:
         for area in sorted(set(areas)):
             outside, near, shares, joined, bridge_px = 0.0, np.zeros(len(GAPS_PX)), [], [], []
-            for raster, tile, a in zip(rasters, tiles, areas):
+            for raster, real_share, a in zip(rasters, real_shares, areas):
                 if a != area:
                     continue
                 street = raster > STREET_THRESHOLD
-                labels, sizes = pieces(street)
-                real = tile.streets > STREET_THRESHOLD
+                labels, sizes = street_pieces(street)
                 shares.append(largest_share(street))
-                bridge = bridge_mask(raster / 255.0, args.reach_px,
-                                     real_piece_share=largest_share(real) if real.any() else 1.0)
+                bridge = bridge_mask(raster / 255.0, args.reach_px, real_piece_share=real_share)
                 joined.append(largest_share(street | bridge))
                 bridge_px.append(bridge.sum())
                 if sizes.size < 2:

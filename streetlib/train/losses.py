@@ -259,6 +259,32 @@ def junction_loss(fake: torch.Tensor, real: torch.Tensor, radius_px: int, per_st
     return torch.mean(torch.abs(fake_share - real_share))
 
 
+def street_pieces(street: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The 8-connected pieces of a bool street mask: (labels, int (S, S), 0 off the street; sizes, the pixels of
+    piece 1, 2, ...). The input is not changed.
+
+    >>> street = np.zeros((5, 5), bool); street[0, :2] = street[4, 1:] = True
+    >>> street_pieces(street)[1].tolist()
+    [2, 4]
+    """
+    from scipy import ndimage
+
+    labels, count = ndimage.label(street, structure=np.ones((3, 3)))
+    return labels, np.bincount(labels.ravel(), minlength=count + 1)[1:]
+
+
+def largest_piece_share(street: np.ndarray) -> float:
+    """The share of a bool street mask's pixels in its largest 8-connected piece; 1.0 for no street (nothing to
+    join). The input is not changed.
+
+    >>> street = np.zeros((5, 5), bool); street[0, :2] = street[4, 1:] = True
+    >>> round(largest_piece_share(street), 3)
+    0.667
+    """
+    sizes = street_pieces(street)[1]
+    return float(sizes.max() / sizes.sum()) if sizes.size else 1.0
+
+
 def bridge_mask(street: np.ndarray, reach_px: float, real_piece_share: float = 1.0, min_piece_px: int = 20) -> np.ndarray:
     """The background pixels that would join a layout's pieces to its largest piece where they nearly meet.
 
@@ -289,14 +315,11 @@ def bridge_mask(street: np.ndarray, reach_px: float, real_piece_share: float = 1
     from skimage.graph import MCP_Geometric
 
     joined = street > 0.5
-    labels, count = ndimage.label(joined, structure=np.ones((3, 3)))
+    labels, sizes = street_pieces(joined)
     bridge = np.zeros(joined.shape, bool)
-    if count < 2:
+    if sizes.size < 2 or largest_piece_share(joined) >= real_piece_share:
         return bridge
-    sizes = np.bincount(labels.ravel())[1:]
     largest = int(np.argmax(sizes)) + 1
-    if sizes[largest - 1] / sizes.sum() >= real_piece_share:  # as callers measure the real tile's share
-        return bridge
     # the cost of a path is how much it is not street: grey pixels G nearly drew are cheap to bridge through
     mcp = MCP_Geometric(np.clip(1.0 - street, 0.0, 1.0) + 1e-3)
     cumulative, _ = mcp.find_costs(np.argwhere(labels == largest))
@@ -333,16 +356,10 @@ def bridge_loss(fake: torch.Tensor, real: torch.Tensor, reach_px: float) -> torc
     >>> float(bridge_loss(line, line, 8)), round(float(bridge_loss(broken, line, 8)) * 32 * 32)  # 14 px of bridge
     (0.0, 14)
     """
-    from scipy import ndimage
-
     street = (fake.float() + 1) / 2
     soft = street.detach().cpu().numpy()[:, 0]
     truth = real.detach().cpu().numpy()[:, 0] > 0
-    masks = []
-    for tile, paired in zip(soft, truth):
-        labels, count = ndimage.label(paired, structure=np.ones((3, 3)))
-        share = np.bincount(labels.ravel())[1:].max() / paired.sum() if count else 1.0
-        masks.append(bridge_mask(tile, reach_px, real_piece_share=share))
+    masks = [bridge_mask(tile, reach_px, real_piece_share=largest_piece_share(paired)) for tile, paired in zip(soft, truth)]
     mask = torch.from_numpy(np.stack(masks)[:, None]).to(street.device, street.dtype)
     return torch.mean(mask * (1 - street), dim=(1, 2, 3)).mean()
 
