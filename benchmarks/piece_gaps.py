@@ -1,5 +1,6 @@
 """How far the pieces of a layout lie from its largest piece, area by area, on the real tiles and on each
-checkpoint's layouts; and what the bridge term's paths (streetlib.train.losses.bridge_mask) would join.
+checkpoint's layouts; and what the bridge term's paths (streetlib.train.losses.bridge_mask) would join, and
+how many of their pixels lie on water.
 
     .venv/bin/python benchmarks/piece_gaps.py --data data/world_model --tiles 160 --street-share area \
         --checkpoint training/scratch_structure_zpkjt_resume.pt
@@ -37,6 +38,7 @@ def main(argv=None) -> int:
     from scipy import ndimage
     from validate_checkpoints import AskedShare, asked_shares, load_as_asked, scored_tiles
 
+    from streetlib import legend
     from streetlib.quality import STREET_THRESHOLD
     from streetlib.train.losses import bridge_mask, largest_piece_share, street_pieces
 
@@ -49,8 +51,8 @@ def main(argv=None) -> int:
 
     def row(name: str, rasters: list[np.ndarray]) -> None:
         for area in sorted(set(areas)):
-            outside, near, shares, joined, bridge_px = 0.0, np.zeros(len(GAPS_PX)), [], [], []
-            for raster, real_share, a in zip(rasters, real_shares, areas):
+            outside, near, shares, joined, bridge_px, wet_px = 0.0, np.zeros(len(GAPS_PX)), [], [], [], 0
+            for raster, real_share, a, tile in zip(rasters, real_shares, areas, tiles):
                 if a != area:
                     continue
                 street = raster > STREET_THRESHOLD
@@ -59,6 +61,7 @@ def main(argv=None) -> int:
                 bridge = bridge_mask(raster / 255.0, args.reach_px, real_piece_share=real_share)
                 joined.append(largest_share(street | bridge))
                 bridge_px.append(bridge.sum())
+                wet_px += (bridge & (tile.landuse == legend.WATER)).sum()
                 if sizes.size < 2:
                     continue
                 largest = int(np.argmax(sizes)) + 1
@@ -70,13 +73,14 @@ def main(argv=None) -> int:
                         near += share * (gap[labels == piece].min() <= np.array(GAPS_PX))
             n = areas.count(area)
             cells = [f"{outside / n:.3f}"] + [f"{v / outside:.2f}" if outside else "-" for v in near]
+            wet = f"{wet_px / sum(bridge_px):.3f}" if sum(bridge_px) else "-"
             print(f"| {name} | {area} | " + " | ".join(cells) + f" | {np.nanmedian(shares):.2f} | "
-                  f"{np.nanmedian(joined):.2f} | {np.mean(bridge_px):.1f} |")
+                  f"{np.nanmedian(joined):.2f} | {np.mean(bridge_px):.1f} | {wet} |")
 
     print(f"{len(tiles)} tiles of {args.split}; asked {args.street_share}; bridges of at most {args.reach_px:g} px\n")
     print("| layouts | area | street outside the largest piece, per tile | of it within " +
-          " | within ".join(f"{g} px" for g in GAPS_PX) + " | largest piece, median | with the bridges | bridge px per tile |")
-    print("| --- | --- | " + " | ".join("---:" for _ in range(len(GAPS_PX) + 4)) + " |")
+          " | within ".join(f"{g} px" for g in GAPS_PX) + " | largest piece, median | with the bridges | bridge px per tile | of them on water |")
+    print("| --- | --- | " + " | ".join("---:" for _ in range(len(GAPS_PX) + 5)) + " |")
     row("real", [t.streets for t in tiles])
     shares = None if args.street_share == "none" else asked_shares(tiles, areas, args.street_share)
     for path in args.checkpoint:

@@ -110,6 +110,35 @@ def encode_conditions(
     return torch.stack(bands, dim=-3)
 
 
+def landuse_mask(condition: torch.Tensor, code: int, encoding: Encoding = Encoding()) -> torch.Tensor:
+    """Where an encoded condition shows land-use ``code``: what a network fed ``condition`` is told.
+
+    Parameters
+    ----------
+    condition : float (..., C, H, W), made by :func:`encode_conditions` with ``encoding``
+    code : a land-use code of :mod:`streetlib.legend`
+    encoding : the encoding ``condition`` was made with
+
+    Returns
+    -------
+    bool (..., H, W); land use erased before encoding (or left unknown) is not shown, so not marked.
+
+    Examples
+    --------
+    >>> landuse = torch.tensor([[8, 1], [0, 8]], dtype=torch.uint8)
+    >>> flat = torch.zeros(2, 2)
+    >>> for encoding in (Encoding(), Encoding(landuse="onehot", terrain="elevation+slope")):
+    ...     print(landuse_mask(encode_conditions(landuse, flat, flat, encoding=encoding), 8, encoding).tolist())
+    [[True, False], [False, True]]
+    [[True, False], [False, True]]
+    """
+    first = 2 if encoding.terrain == "elevation+slope" else 1
+    first += 1  # population
+    if encoding.landuse == "onehot":
+        return condition[..., first + code, :, :] > 0.5
+    return torch.isclose(condition[..., first, :, :], torch.tensor(code / MAX_LANDUSE_CODE, dtype=condition.dtype))
+
+
 def unmapped(codes: torch.Tensor, below: float, window_px: int) -> torch.Tensor:
     """Where land of no mapped use is unknown rather than open: "other" pixels whose square of
     ``window_px`` around them (clipped at the raster's edge) is less than ``below`` mapped.

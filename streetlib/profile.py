@@ -234,6 +234,9 @@ class Phase:
     # more of their street (streetlib.train.losses.bridge_loss); 0 = the paper
     bridge_weight: float = 0.0
     bridge_reach_px: float = 12.0
+    # cGAN only: weight of G's street on the water it is shown where the paired real tile has none (bridges stay
+    # free; streetlib.train.losses.water_loss); 0 = the paper
+    water_weight: float = 0.0
     # cGAN only, with generator.street_share_input: the share of items for which G is not told the paired tile's
     # street share (so that a model asked for none still draws what the conditions say)
     street_share_dropout: float = 0.5
@@ -311,10 +314,10 @@ class Profile:
             if min(p.log_every, p.checkpoint_every, p.eval_every) < 1 or min(p.sample_every, p.validate_every, p.snapshot_every) < 0:
                 raise StreetlibError(f"{where}: {phase}: log/checkpoint/eval_every must be >= 1, sample/validate/snapshot_every >= 0")
             if min(p.l1_weight, p.cldice_weight, p.feature_matching_weight, p.diversity_weight, p.density_weight,
-                   p.junction_weight, p.bridge_weight) < 0 or p.diversity_cap <= 0 or p.density_cell_px < 1 or p.junction_reach_px < 2 \
+                   p.junction_weight, p.bridge_weight, p.water_weight) < 0 or p.diversity_cap <= 0 or p.density_cell_px < 1 or p.junction_reach_px < 2 \
                     or (p.diversity_per_street and p.diversity_cap > 1):
-                raise StreetlibError(f"{where}: {phase}: l1, cldice, feature_matching, diversity, density, junction and "
-                                     "bridge weights must be >= 0, diversity_cap > 0 (at most 1 with diversity_per_street, "
+                raise StreetlibError(f"{where}: {phase}: l1, cldice, feature_matching, diversity, density, junction, "
+                                     "bridge and water weights must be >= 0, diversity_cap > 0 (at most 1 with diversity_per_street, "
                                      "a share), density_cell_px >= 1 and junction_reach_px >= 2")
             if not (p.bridge_reach_px >= 1 and math.isfinite(p.bridge_reach_px)):
                 raise StreetlibError(f"{where}: {phase}.bridge_reach_px must be a distance >= 1 in pixels, "

@@ -696,6 +696,34 @@ def test_bridge_term_joins_pieces_that_nearly_meet(trained, tmp_path):
     assert (losses["bridges"] >= 0).all() and losses["bridges"].notna().all()
 
 
+def test_water_term_charges_street_on_water_the_real_tile_keeps_dry(trained, tmp_path):
+    from streetlib import legend
+    from streetlib.encoding import encode_conditions, landuse_mask
+    from streetlib.train.losses import water_loss
+
+    profile, ae, _ = trained
+    landuse = torch.zeros(2, 32, 32, dtype=torch.uint8)
+    landuse[:, :, 16:] = legend.WATER  # a river over the right half
+    flat = torch.zeros(2, 32, 32)
+    water = landuse_mask(encode_conditions(landuse, flat, flat, encoding=profile.encoding), legend.WATER,
+                         profile.encoding).unsqueeze(1)
+    assert water.shape == (2, 1, 32, 32) and water[..., 16:].all() and not water[..., :16].any()
+    real = -torch.ones(2, 1, 32, 32)
+    real[..., 15:18, :] = 1.0  # a street that crosses the river on a bridge
+    fake = real.clone()
+    fake[..., 4:7, 16:] = 1.0  # and one along it, on the water
+    fake.requires_grad_()
+    water_loss(fake, real, water).backward()
+    assert float(water_loss(real, real, water)) == 0.0  # the real bridge is free
+    assert fake.grad[..., 4:7, 16:].gt(0).all()  # pushed off the water
+    assert fake.grad[..., 15:18, :].eq(0).all() and fake.grad[..., :16].eq(0).all()  # the bridge and dry land: no pull
+    with pytest.raises(StreetlibError, match="bridge and water weights must be >= 0"):
+        profile.replace(train_cgan=dataclasses.replace(profile.train_cgan, water_weight=-1.0))
+    dry = profile.replace(run=str(tmp_path / "water"), train_cgan=dataclasses.replace(profile.train_cgan, steps=2, water_weight=5.0))
+    losses = read_losses(train_cgan(dry, autoencoder=ae.best, progress=False).losses)
+    assert (losses["water"] >= 0).all() and losses["water"].notna().all()
+
+
 def test_told_density_term_charges_only_the_items_told_their_share(trained, tmp_path):
     profile, ae, _ = trained
     with pytest.raises(StreetlibError, match="told_density_weight needs generator.street_share_input"):

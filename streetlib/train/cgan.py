@@ -28,7 +28,8 @@ import torch
 from torch import nn
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
-from streetlib.encoding import target_to_streets
+from streetlib import legend
+from streetlib.encoding import landuse_mask, target_to_streets
 from streetlib.errors import StreetlibError
 from streetlib.nn import define_discriminator, define_generator
 from streetlib.nn.generator import Generator
@@ -79,6 +80,7 @@ from streetlib.train.losses import (
     lsgan_discriminator_loss,
     lsgan_generator_loss,
     street_disagreement,
+    water_loss,
 )
 
 
@@ -220,7 +222,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
         columns += [name for name, weight in (("cldice", phase.cldice_weight), ("feature_matching",
                     phase.feature_matching_weight), ("diversity", phase.diversity_weight), ("density", phase.density_weight),
                     ("junctions", phase.junction_weight), ("bridges", phase.bridge_weight),
-                    ("told_density", phase.told_density_weight)) if weight > 0]
+                    ("told_density", phase.told_density_weight), ("water", phase.water_weight)) if weight > 0]
         log = LossLog(out / "losses.csv", columns, resume_step=state.step if resume else None)
     validation = Validation(profile, data_dir, out, resume_step=state.step if resume else None) \
         if process.main and phase.validate_every else None
@@ -243,6 +245,7 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
     def step_fn(batch) -> tuple[dict[str, float], float]:
         cond = batch["condition"].to(device, non_blocking=True).contiguous(memory_format=fmt)
         real = batch["target"].to(device, non_blocking=True).contiguous(memory_format=fmt)
+        water = landuse_mask(cond, legend.WATER, profile.encoding).unsqueeze(1) if phase.water_weight > 0 else None
         result = cgan_step(encoder, g, d, opt_g, opt_d, cond, real, autocast=autocast, l1_weight=phase.l1_weight,
                            cldice_weight=phase.cldice_weight, input_noise=profile.discriminator.input_noise,
                            input_blur_px=profile.discriminator.input_blur_px,
@@ -255,7 +258,8 @@ def _train_cgan(profile, phase, data_dir, run_dir, process, resume, progress, au
                            junction_per_street=phase.junction_per_street, bridge_weight=phase.bridge_weight,
                            bridge_reach_px=phase.bridge_reach_px,
                            street_share_dropout=phase.street_share_dropout,
-                           told_density_weight=phase.told_density_weight, generator_loss=generator_loss)
+                           told_density_weight=phase.told_density_weight, water_weight=phase.water_weight,
+                           water=water, generator_loss=generator_loss)
         lr = opt_g.param_groups[0]["lr"]
         sched_g.step()
         sched_d.step()
@@ -393,6 +397,8 @@ def cgan_step(
     bridge_reach_px: float = 12.0,
     street_share_dropout: float = 0.5,
     told_density_weight: float = 0.0,
+    water_weight: float = 0.0,
+    water: torch.Tensor | None = None,
     generator_loss: Callable[[torch.Tensor], torch.Tensor] = lsgan_generator_loss,
 ) -> dict[str, torch.Tensor]:
     """One training step of the cGAN: one D step, then one G step (the paper's alternation).
@@ -434,6 +440,8 @@ def cgan_step(
     told_density_weight : extra weight of the street-share term on the tiles told their share (its sum
         over those tiles over the batch size, so that the weight compares with ``density_weight``;
         with ``density_weight`` > 0 only)
+    water_weight, water : weight of the water term (:func:`streetlib.train.losses.water_loss`) and the (B, 1, S, S)
+        bool water G is shown (needed when the weight is > 0)
     generator_loss : L_G from D's scores of the fakes (default the paper's eq. (2)); with several
         scales, the mean over scales
 
@@ -441,8 +449,8 @@ def cgan_step(
     -------
     detached scalar tensors ``loss_d``, ``loss_g``, ``d_real``, ``d_fake`` (mean patch
     scores of the finest scale in the D step), ``l1`` (mean |G(F) - y|, logged even when not
-    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density``, ``junctions``, ``bridges``, ``told_density``
-    where those terms are on.
+    trained on), and ``cldice``, ``feature_matching``, ``diversity``, ``density``, ``junctions``, ``bridges``, ``told_density``,
+    ``water`` where those terms are on.
     """
     generator = unwrap(g)
     rich = feature_matching_weight > 0 or getattr(unwrap(d), "coarse", None) is not None
@@ -508,6 +516,10 @@ def cgan_step(
         bridges = bridge_loss(fake, real, bridge_reach_px)
         loss_g = loss_g + bridge_weight * bridges
         out["bridges"] = bridges.detach()
+    if water_weight > 0:
+        wet = water_loss(fake, real, water)
+        loss_g = loss_g + water_weight * wet
+        out["water"] = wet.detach()
     if diversity_weight > 0:
         half = max(1, len(fake) // 2)
         with torch.no_grad():

@@ -364,6 +364,31 @@ def bridge_loss(fake: torch.Tensor, real: torch.Tensor, reach_px: float) -> torc
     return torch.mean(mask * (1 - street), dim=(1, 2, 3)).mean()
 
 
+def water_loss(fake: torch.Tensor, real: torch.Tensor, water: torch.Tensor) -> torch.Tensor:
+    """Mean over tiles of G's street on water where the paired real tile has none, as a share of the tile's pixels.
+
+    Parameters
+    ----------
+    fake, real : (B, 1, S, S) layouts in [-1, 1]
+    water : (B, 1, S, S) bool, the water G is shown (:func:`streetlib.encoding.landuse_mask`)
+
+    Returns
+    -------
+    scalar float tensor, >= 0, pulling G's street on those pixels to background; a real bridge, or a street the
+    raster puts on the shore, costs nothing.
+
+    Examples
+    --------
+    >>> real = -torch.ones(1, 1, 4, 4); real[..., 0, :] = 1.0  # a bridge along the top row
+    >>> water = torch.zeros(1, 1, 4, 4, dtype=torch.bool); water[..., :2, :] = True
+    >>> float(water_loss(real, real, water)), float(water_loss(torch.ones(1, 1, 4, 4), real, water))
+    (0.0, 0.25)
+    """
+    street = (fake.float() + 1) / 2
+    charged = (water & (real <= 0)).to(street.dtype)
+    return torch.mean(charged * street, dim=(1, 2, 3)).mean()
+
+
 def diversity_ratio(first: torch.Tensor, second: torch.Tensor, z_first: torch.Tensor, z_second: torch.Tensor) -> torch.Tensor:
     """mean |G(F, z1) - G(F, z2)| / mean |z1 - z2| (Yang et al. 2019, Mao et al. 2019): how far G's output
     moves per unit of latent change. Layouts in [-1, 1], codes of any shape; scalar float tensor, >= 0."""
