@@ -132,8 +132,7 @@ def landuse_mask(condition: torch.Tensor, code: int, encoding: Encoding = Encodi
     [[True, False], [False, True]]
     [[True, False], [False, True]]
     """
-    first = 2 if encoding.terrain == "elevation+slope" else 1
-    first += 1  # population
+    first = encoding.channels - (N_LANDUSE_CODES if encoding.landuse == "onehot" else 1)  # land use comes last
     if encoding.landuse == "onehot":
         return condition[..., first + code, :, :] > 0.5
     return torch.isclose(condition[..., first, :, :], torch.tensor(code / MAX_LANDUSE_CODE, dtype=condition.dtype))
