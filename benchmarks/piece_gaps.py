@@ -57,7 +57,7 @@ def main(argv=None) -> int:
                     continue
                 street = raster > STREET_THRESHOLD
                 labels, sizes = street_pieces(street)
-                shares.append(largest_share(street))
+                shares.append(sizes.max() / sizes.sum() if sizes.size else np.nan)
                 bridge = bridge_mask(raster / 255.0, args.reach_px, real_piece_share=real_share)
                 joined.append(largest_share(street | bridge))
                 bridge_px.append(bridge.sum())

@@ -317,7 +317,7 @@ def bridge_mask(street: np.ndarray, reach_px: float, real_piece_share: float = 1
     joined = street > 0.5
     labels, sizes = street_pieces(joined)
     bridge = np.zeros(joined.shape, bool)
-    if sizes.size < 2 or largest_piece_share(joined) >= real_piece_share:
+    if sizes.size < 2 or sizes.max() / sizes.sum() >= real_piece_share:  # the pieces at hand, not labelled again
         return bridge
     largest = int(np.argmax(sizes)) + 1
     # the cost of a path is how much it is not street: grey pixels G nearly drew are cheap to bridge through
