@@ -323,8 +323,18 @@ def _format(path: Path) -> str:
 
 def _write_shapefile(frame: gpd.GeoDataFrame, target: Path) -> list[Path]:
     # a Shapefile is several files, which GDAL names itself
+    import pyogrio
+
     with atomic_folder(target.parent) as folder:
         frame.to_file(folder / target.name, driver="ESRI Shapefile", engine="pyogrio")
+        # GDAL's driver can fill the disk while closing the file and not say so: read it back first
+        try:
+            features = pyogrio.read_info(folder / target.name)["features"]
+        except Exception:  # noqa: BLE001 - unreadable is the finding
+            features = None
+        if features != len(frame):
+            raise StreetlibError(f"the Shapefile {target} did not read back whole ({features} of {len(frame)} "
+                                 "features); nothing was written under its name")
         parts = [target.with_suffix(part.suffix) for part in folder.iterdir()]
     return sorted(parts, key=lambda p: p.suffix != ".shp")
 
