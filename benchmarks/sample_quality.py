@@ -31,7 +31,9 @@ of a checkpoint that also holds a moving average of it (the default samples
 the average); ``--threshold`` binarizes them at another grey level than 127;
 ``--repair dead-ends|design`` scores repaired graphs
 (:func:`streetlib.repair.repair_connectivity`: dead ends joined, and for
-``design`` pieces bridged as ``streetlib design`` does).
+``design`` pieces bridged as ``streetlib design`` does); ``--street-share area``, for a model
+trained with ``generator.street_share_input``, asks each tile for the median real street share of
+its area's scored tiles (one number per city, what a designer would give; the default asks nothing).
 
 Also measures diversity: mean pairwise pixel disagreement of 8 samples per
 tile for each dropout rate, in all / structure / texture blocks.
@@ -56,6 +58,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from validate_checkpoints import asked_shares  # noqa: E402
 
 from streetlib.quality import condition_shares, land_use_street_pixels  # noqa: E402
 
@@ -185,7 +189,7 @@ def target_lines(rows: dict[str, list[dict]], tables, beats: dict[str, int], pai
         f"| dead-end share within 1.5x of the real | {dead['synthesized']:.3f} vs {dead['real']:.3f} "
         f"({dead['synthesized'] / dead['real']:.2f}x) | {verdict(dead['synthesized'] <= 1.5 * dead['real'] and dead['real'] <= 1.5 * dead['synthesized'])} |",
         f"| share of streets on water <= 2x the real | {water['synthesized']:.4f} vs {water['real']:.4f} "
-        f"| {verdict(water['synthesized'] <= 2 * water['real'])} |",
+        f"({water['synthesized'] / water['real']:.1f}x) | {verdict(water['synthesized'] <= 2 * water['real'])} |",
         f"| street density on parkland < half of residential | {park['synthesized']:.2f} (real {park['real']:.2f}) "
         f"| {verdict(park['synthesized'] < 0.5)} |",
     ]
@@ -212,15 +216,19 @@ def main(argv=None) -> int:
                              "or design (also bridge pieces, as streetlib design does)")
     parser.add_argument("--threshold", type=float, default=127,
                         help="extraction threshold for the synthesized rasters (the others are 0/255)")
+    parser.add_argument("--street-share", choices=("none", "area"), default="none",
+                        help="for models trained with generator.street_share_input: ask each tile for the median "
+                             "street share of its area's scored tiles (one number per city)")
     parser.add_argument("--out", help="directory for the tables (JSON + CSV) and a figure")
     args = parser.parse_args(argv)
 
     import torch
     from tqdm.auto import tqdm
 
+    from streetlib.design import check_street_share
     from streetlib.metrics import PAPER_METRICS, compare_sets
     from streetlib.synthesize import diversity, load_synthesizer
-    from streetlib.tileset import load_manifest, read_tile, tile_ids
+    from streetlib.tileset import load_manifest, read_tile, tile_areas, tile_ids
 
     torch.set_num_threads(args.threads)
     started = time.perf_counter()
@@ -232,6 +240,9 @@ def main(argv=None) -> int:
     if args.disjoint:
         held_ids = disjoint_tiles(manifest, held_ids)
     held_out = [read_tile(data, t, manifest) for t in held_ids]
+    shares = None if args.street_share == "none" else asked_shares(held_out, tile_areas(manifest, held_ids), args.street_share)
+    if shares:
+        check_street_share(synth, 0.0)
     train_ids = tile_ids(manifest, "train")
     size = manifest["tile_size_px"]
     area_km2 = (size * manifest["resolution_m"] / 1000.0) ** 2
@@ -240,7 +251,8 @@ def main(argv=None) -> int:
     rows: dict[str, list[dict]] = {"real": [], **{name: [] for name in SETS}}
     for i, tile in enumerate(tqdm(held_out, desc="real + synthesized", unit="tile")):
         rows["real"].append(metrics_of(tile.streets, tile, args.seed + i, area_km2))
-        samples = synth.sample(tile, n=args.samples, dropout=args.dropout, where=args.where, seed=args.seed + i)
+        samples = synth.sample(tile, n=args.samples, dropout=args.dropout, where=args.where, seed=args.seed + i,
+                               street_share=None if shares is None else shares[id(tile)])
         for sample in samples:
             rows["synthesized"].append(metrics_of(sample, tile, args.seed + i, area_km2, args.repair, args.threshold))
         other = read_tile(data, train_ids[int(rng.integers(len(train_ids)))], manifest)
@@ -264,7 +276,7 @@ def main(argv=None) -> int:
 
     tables = {name: compare_sets(rows["real"], rows[name]) for name in SETS}
     print(f"\ncheckpoint {args.checkpoint}; data {data} ({args.split}: {len(held_out)} tiles, "
-          f"{args.samples} samples each, dropout {args.dropout:g} in {args.where}); grid spacing {spacing:g} px "
+          f"{args.samples} samples each, dropout {args.dropout:g} in {args.where}, asked {args.street_share}); grid spacing {spacing:g} px "
           f"= {spacing * manifest['resolution_m']:g} m ({best[2]:.1f} blocks vs real mean {target_blocks:.1f})\n")
     print("| metric | real mean | synthesized mean | W1/σ synthesized | W1/σ grid | W1/σ random train tile "
           "| KS synthesized | KS grid | KS random train tile |")
@@ -311,7 +323,7 @@ def main(argv=None) -> int:
             "checkpoint": str(args.checkpoint), "data": str(data), "split": args.split, "tiles": len(held_out),
             "samples_per_tile": args.samples, "dropout": args.dropout, "where": args.where,
             "weights": "last" if args.last_weights else "average if present", "repair": args.repair,
-            "threshold": args.threshold,
+            "threshold": args.threshold, "street_share": args.street_share,
             "grid_spacing_px": spacing, "beats_both_nulls": beats, "beats_both_nulls_per_tile": paired_beats,
             "diversity": {w: {str(k): v for k, v in d.items()} for w, d in spread.items()},
             "rows": {name: [{k: v for k, v in r.items() if not k.startswith("_")} for r in set_rows]

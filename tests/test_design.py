@@ -319,12 +319,21 @@ def test_a_region_too_large_for_memory_is_refused_up_front_with_what_it_needs(mo
         load_conditions(tmp_path / "cond")
 
 
-def test_a_street_share_the_model_cannot_take_is_one_line_and_writes_nothing(tmp_path, real_region, capsys):
+def test_the_street_share_is_checked_before_writing_and_the_command_says_what_it_asked(tmp_path, real_region, capsys):
     from streetlib.cli import main
 
     save_conditions(tmp_path / "cond", real_region)
     out = tmp_path / "designs"
-    assert main(["design", "--conditions", str(tmp_path / "cond"), "--street-share", "0.1", "--out", str(out), "--quiet"]) == 2
+    # the shipped model takes a share, but only one of the region's pixels (a percentage is refused)
+    assert main(["design", "--conditions", str(tmp_path / "cond"), "--street-share", "12", "--out", str(out), "--quiet"]) == 2
     error = capsys.readouterr().err.strip()
-    assert "\n" not in error and "--street-share" in error and "--checkpoint" in error
+    assert "\n" not in error and "0..1" in error and "got 12" in error
     assert not out.exists()
+    # told nothing, the command says where the amount comes from and what the region's real streets hold
+    real = float((real_region.streets > 127).mean())
+    assert main(["design", "--conditions", str(tmp_path / "cond"), "-n", "1", "--out", str(out), "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "street amount from the conditions" in printed and f"its real streets cover {real:.3f}" in printed
+    assert main(["design", "--conditions", str(tmp_path / "cond"), "-n", "1", "--street-share", "0.1",
+                 "--out", str(tmp_path / "told"), "--quiet"]) == 0
+    assert "street share 0.1 asked" in capsys.readouterr().out

@@ -61,3 +61,15 @@ def test_test_tiles_are_bundled_from_a_dataset(sample_dataset, tmp_path):
                 assert np.abs(origins[i] - origins[j]).max() >= extent
     with pytest.raises(StreetlibError, match="has no nothing tiles with 5 % street pixels"):
         write_test_tiles(sample_dataset, tmp_path / "x.npz", split="nothing")
+
+
+def test_the_shipped_model_draws_the_street_share_it_is_asked_for():
+    from streetlib.synthesize import load_synthesizer
+
+    synth = load_synthesizer()
+    tiles = load_test_tiles(DEFAULT_MODEL)[:4]
+    drawn = {share: np.mean([(synth.sample(t, n=1, seed=0, street_share=share) > 127).mean() for t in tiles])
+             for share in (0.08, 0.25)}
+    # it draws within 0.015 of the share asked on the validation tiles (benchmarks/RESULTS.md); the margins here
+    # are several times that
+    assert drawn[0.08] < 0.14 and drawn[0.25] > 0.18

@@ -30,14 +30,27 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--street-share", type=float, default=None,
                         help="share of the region's pixels that should be street, 0..1, for a model trained with "
-                             "generator.street_share_input (the median real tile: 0.094 in a US suburb, 0.19 in "
-                             "Geneva; default: as much as the conditions say)")
+                             "generator.street_share_input such as the shipped one (the median real tile: 0.094 in a "
+                             "US suburb, 0.19 in Geneva; default: as much as the conditions say)")
     parser.add_argument("--no-repair", action="store_true", help="keep the extracted graph as is (paper fidelity)")
     parser.add_argument("--scene", action="store_true",
                         help="also write each layout as a 3D city: design_XX.glb and a viewer page design_XX.html")
     parser.add_argument("--device", default="cpu", help="auto, cpu or cuda")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     parser.set_defaults(func=run)
+
+
+def _amount_note(synth, conditions, street_share: float | None) -> str:
+    """What the layouts are told about the amount of street, and the real amount where it is known."""
+    from streetlib.quality import STREET_THRESHOLD
+
+    if not getattr(synth.encoder, "street_share_input", False):
+        return ""
+    real = ("" if conditions.streets is None
+            else f"; its real streets cover {float((conditions.streets > STREET_THRESHOLD).mean()):.3f}")
+    if street_share is None:
+        return f"; street amount from the conditions (--street-share S asks a share of the pixels{real})"
+    return f"; street share {street_share:g} asked{real}"
 
 
 def _bbox(text: str | None) -> tuple[float, float, float, float]:
@@ -68,7 +81,8 @@ def run(args: argparse.Namespace) -> int:
     synth = load_synthesizer(args.checkpoint or args.model, device=args.device)
     where = args.where if args.where in ("all", "structure", "texture") else args.where.split(",")
     rows, cols = conditions.shape
-    print(f"region {cols} x {rows} px ({conditions.area_km2:.2f} km², {conditions.crs}); designing {args.n} layouts")
+    print(f"region {cols} x {rows} px ({conditions.area_km2:.2f} km², {conditions.crs}); designing {args.n} layouts"
+          + _amount_note(synth, conditions, args.street_share))
     table = design_region(
         synth, conditions, args.out, n=args.n, dropout=args.dropout, where=where, seed=args.seed,
         repair=not args.no_repair, progress=not args.quiet, scene=args.scene, street_share=args.street_share,

@@ -28,6 +28,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--where", default="all",
                         help="dropout blocks: all, structure, texture, or comma-separated names (res0,up1)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--street-share", type=float, default=None,
+                        help="share of the tile's pixels that should be street, 0..1, for a model trained with "
+                             "generator.street_share_input such as the shipped one (default: as much as the conditions say)")
     parser.add_argument("--device", choices=["auto", "cpu", "cuda"], default="cpu")
     parser.add_argument("--out", required=True, help="output directory")
     parser.set_defaults(func=run)
@@ -36,18 +39,21 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import matplotlib.pyplot as plt
 
+    from streetlib.design import check_street_share
     from streetlib.plot import plot_samples, save_figure
     from streetlib.synthesize import load_synthesizer, pairwise_disagreement, read_conditions, write_samples
     from streetlib.tileset import read_tile
 
     synth = load_synthesizer(args.checkpoint or args.model, device=args.device)
+    check_street_share(synth, args.street_share)
     if args.tile:
         data = args.data or synth.profile.data
         tile = read_tile(data, args.tile)
     else:
         tile = read_conditions(args.conditions, args.tile)
     where = args.where if args.where in ("all", "structure", "texture", "none") else args.where.split(",")
-    samples = synth.sample(tile, n=args.n, dropout=args.dropout, where=where, seed=args.seed)
+    samples = synth.sample(tile, n=args.n, dropout=args.dropout, where=where, seed=args.seed,
+                           street_share=args.street_share)
     written = write_samples(samples, args.out, stem=tile.id, transform=tile.transform, crs=tile.crs)
     fig = plot_samples(samples, tile.landuse, title=f"{tile.id}: dropout {synth.dropout_rate(args.dropout):g} in {args.where}")
     written += save_figure(fig, f"{args.out}/{tile.id}_samples.png")
