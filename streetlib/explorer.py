@@ -4,8 +4,8 @@
 ``GeoDataFrame.explore``: an ipyleaflet map with no tile layer (it works offline) that holds
 the region's land use, its real streets by OSM road class and each designed layout as layers
 that switch on and off; beside it the controls (recipe area, bbox typed or drawn as a
-rectangle, model, number of layouts, seed, dropout and where it applies, repair), a Design
-button, a progress bar, the paper's five statistics of the real streets and of each layout with
+rectangle, model, number of layouts, seed, dropout and where it applies, repair, the amount of
+street for a model that takes it), a Design button, a progress bar, the paper's five statistics of the real streets and of each layout with
 a small figure of them, and an Export button that writes what ``streetlib design`` writes.
 
 The work runs off the widget thread (:meth:`Explorer.design` in a worker thread) so that the
@@ -238,7 +238,8 @@ class Explorer:
 
     def __init__(self, recipe: str | Path = DEFAULT_RECIPE, *, area: str | None = None, bbox: Sequence[float] | str | None = None,
                  model: str | Path = "world", n: int = 2, seed: int = 0, dropout: float | None = None,
-                 where: str = "all", repair: bool = True, out_dir: str | Path = "designs/explore"):
+                 where: str = "all", repair: bool = True, street_share: float | None = None,
+                 out_dir: str | Path = "designs/explore"):
         import ipyleaflet
         import ipywidgets as w
 
@@ -281,6 +282,11 @@ class Explorer:
         self.dropout = w.FloatSlider(value=0.5 if dropout is None else dropout, min=0.0, max=0.95, step=0.05,
                                      description="dropout", disabled=dropout is None, style=style)
         self.where = w.Dropdown(options=["all", "structure", "texture"], value=where, description="applies to", style=style)
+        # the amount of street, for a model trained with generator.street_share_input (the shipped one)
+        self.amount_from_conditions = w.Checkbox(value=street_share is None, description="street amount from the conditions",
+                                                 indent=False)
+        self.street_share = w.FloatSlider(value=0.15 if street_share is None else street_share, min=0.02, max=0.4,
+                                          step=0.01, description="street share", disabled=street_share is None, style=style)
         self.repair = w.Checkbox(value=repair, description="repair connectivity", indent=False)
         # no icons: Voila takes Font Awesome from a CDN, which an offline machine cannot reach
         self.design_button = w.Button(description="Design", button_style="primary")
@@ -303,6 +309,8 @@ class Explorer:
         self.area.observe(self._on_area, names="value")
         self.bbox.observe(self._on_bbox, names="value")
         self.trained_rate.observe(lambda change: setattr(self.dropout, "disabled", change["new"]), names="value")
+        self.amount_from_conditions.observe(lambda change: setattr(self.street_share, "disabled", change["new"]),
+                                            names="value")
         self.model.observe(lambda change: setattr(self.checkpoint, "disabled", change["new"] != "file"), names="value")
         self.checkpoint.disabled = chosen != "file"
         self.draw.on_draw(self._on_draw)
@@ -313,6 +321,7 @@ class Explorer:
             w.HTML("<b>Region</b>"), self.area, self.bbox,
             w.HTML("<b>Model</b>"), self.model, self.checkpoint, self.n, self.seed,
             w.HBox([self.trained_rate, self.repair]), self.dropout, self.where,
+            self.amount_from_conditions, self.street_share,
             w.HBox([self.design_button, self.progress]), self.status,
             w.HTML("<b>Statistics</b> (the paper's five; real: the region's OSM streets, extracted alike)"),
             self.statistics, self.figure,
@@ -422,7 +431,8 @@ class Explorer:
         self.table = pd.DataFrame([real], index=pd.Index(["real"], name="layout")) if real else pd.DataFrame()
         self._show_table()
         options = dict(n=n, dropout=None if self.trained_rate.value else self.dropout.value, where=self.where.value,
-                       seed=self.seed.value, repair=self.repair.value, progress=False)
+                       seed=self.seed.value, repair=self.repair.value, progress=False,
+                       street_share=None if self.amount_from_conditions.value else self.street_share.value)
         designs = iter_layouts(synth, conditions, **options)
         for k in range(n):
             self._say(f"designing layout {k + 1} of {n}", 2 + k, total)

@@ -75,6 +75,22 @@ def test_another_seed_gives_other_layouts_and_replaces_the_layers(designed):
     assert app.table.loc["real"].equals(designed.table.loc["real"])
 
 
+def test_the_street_share_control_sets_how_much_street_the_shipped_model_draws(designed):
+    from streetlib.explorer import explore
+
+    app = explore(RECIPE, area="kouvola", bbox=BBOX, n=1, seed=0, street_share=0.05)
+    assert not app.amount_from_conditions.value and not app.street_share.disabled
+    app.design()
+    sparse = np.mean(app.layouts[0].raster > 127)
+    app.street_share.value = 0.3
+    app.design()
+    assert np.mean(app.layouts[0].raster > 127) > sparse + 0.1
+    app.amount_from_conditions.value = True  # back to the conditions: the layout of the app without a share
+    assert app.street_share.disabled
+    app.design()
+    np.testing.assert_array_equal(app.layouts[0].raster, designed.layouts[0].raster)
+
+
 def test_a_drawn_rectangle_becomes_the_bbox():
     from streetlib.explorer import explore
 
