@@ -68,7 +68,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from condition_response import uniform_tile  # noqa: E402
 from sample_quality import disjoint_tiles  # noqa: E402
-from validate_checkpoints import add_encoder_padding_flag, asked_shares, load_as_asked  # noqa: E402
+from validate_checkpoints import add_encoder_padding_flag, allocated_shares, asked_shares, load_as_asked  # noqa: E402
 
 from streetlib.legend import COMMERCIAL, RESIDENTIAL  # noqa: E402
 
@@ -296,9 +296,11 @@ def main(argv=None) -> int:
     parser.add_argument("--erase-landuse", action="store_true",
                         help="G sees every populated tile's land use erased but water and parkland (as "
                              "loader.landuse_dropout trains it): a mapped area seen as an unmapped city would be")
-    parser.add_argument("--street-share", choices=("none", "area"), default="none",
+    parser.add_argument("--street-share", choices=("none", "area", "allocate"), default="none",
                         help="for models trained with generator.street_share_input: ask each real tile for the median "
-                             "street share of its area's scored tiles (one number per city); uniform tiles are asked nothing")
+                             "street share of its area's scored tiles (one number per city), or that number spread "
+                             "over the area's tiles as a layout told nothing spreads its street (allocate); uniform "
+                             "tiles are asked nothing")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args(argv)
     if args.dropout_where != "all" and args.region_km > 0:
@@ -313,7 +315,8 @@ def main(argv=None) -> int:
     ids = disjoint_tiles(manifest, tile_ids(manifest, args.split))
     ids = spread(ids, args.tiles)
     tiles = [read_tile(args.data, i, manifest) for i in ids]
-    shares = None if args.street_share == "none" else asked_shares(tiles, tile_areas(manifest, ids), args.street_share)
+    areas = tile_areas(manifest, ids)
+    shares = None if args.street_share in ("none", "allocate") else asked_shares(tiles, areas, args.street_share)
     real_rows = [tile_row(t.streets, t) for t in tiles]
     real = summary(real_rows)
     residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
@@ -326,9 +329,10 @@ def main(argv=None) -> int:
         synth = load_as_asked(checkpoint, args.encoder_output_padding)
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
+        asked = allocated_shares(synth, tiles, areas, seed=args.seed + 10_000) if args.street_share == "allocate" else shares
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,
                                        region_px=region_px, erase_landuse=args.erase_landuse, where=args.dropout_where,
-                                       shares=shares)
+                                       shares=asked)
     regions = {name: r.pop("uniform_region") for name, r in results.items() if "uniform_region" in r}
     rows = {name: r.pop("rows") for name, r in results.items() if "rows" in r}
     if args.region_figure and regions:

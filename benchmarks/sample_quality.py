@@ -33,7 +33,9 @@ the average); ``--threshold`` binarizes them at another grey level than 127;
 (:func:`streetlib.repair.repair_connectivity`: dead ends joined, and for
 ``design`` pieces bridged as ``streetlib design`` does); ``--street-share area``, for a model
 trained with ``generator.street_share_input``, asks each tile for the median real street share of
-its area's scored tiles (one number per city, what a designer would give; the default asks nothing).
+its area's scored tiles (one number per city, what a designer would give; the default asks nothing),
+``--street-share allocate`` that number spread over the area's tiles as a layout told nothing
+spreads its street (``validate_checkpoints.allocated_shares``).
 
 Also measures diversity: mean pairwise pixel disagreement of 8 samples per
 tile for each dropout rate, in all / structure / texture blocks.
@@ -59,7 +61,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from validate_checkpoints import asked_shares  # noqa: E402
+from validate_checkpoints import allocated_shares, asked_shares  # noqa: E402
 
 from streetlib.quality import condition_shares, land_use_street_pixels  # noqa: E402
 
@@ -216,9 +218,10 @@ def main(argv=None) -> int:
                              "or design (also bridge pieces, as streetlib design does)")
     parser.add_argument("--threshold", type=float, default=127,
                         help="extraction threshold for the synthesized rasters (the others are 0/255)")
-    parser.add_argument("--street-share", choices=("none", "area"), default="none",
+    parser.add_argument("--street-share", choices=("none", "area", "allocate"), default="none",
                         help="for models trained with generator.street_share_input: ask each tile for the median "
-                             "street share of its area's scored tiles (one number per city)")
+                             "street share of its area's scored tiles (one number per city), or that number spread "
+                             "over the area's tiles as a layout told nothing spreads its street (allocate)")
     parser.add_argument("--out", help="directory for the tables (JSON + CSV) and a figure")
     args = parser.parse_args(argv)
 
@@ -240,9 +243,12 @@ def main(argv=None) -> int:
     if args.disjoint:
         held_ids = disjoint_tiles(manifest, held_ids)
     held_out = [read_tile(data, t, manifest) for t in held_ids]
-    shares = None if args.street_share == "none" else asked_shares(held_out, tile_areas(manifest, held_ids), args.street_share)
-    if shares:
+    shares = None
+    if args.street_share != "none":
         check_street_share(synth, 0.0)
+        areas = tile_areas(manifest, held_ids)
+        shares = (allocated_shares(synth, held_out, areas, seed=args.seed + 10_000) if args.street_share == "allocate"
+                  else asked_shares(held_out, areas, args.street_share))
     train_ids = tile_ids(manifest, "train")
     size = manifest["tile_size_px"]
     area_km2 = (size * manifest["resolution_m"] / 1000.0) ** 2

@@ -65,6 +65,22 @@ def asked_shares(tiles, areas, how: str) -> dict[int, float]:
     return {id(t): median[a] for t, a in zip(tiles, areas)}
 
 
+def allocated_shares(synth, tiles, areas, seed: int = 0) -> dict[int, float]:
+    """The per-city street share spread over a city's tiles as the conditions spread it (``--street-share
+    allocate``): each tile asked its share of a layout drawn told nothing, scaled so that the city's tiles
+    ask, on average, the median real share of that city's tiles (the one number of ``area``). A benchmark of
+    what a share per zone would give a designer who knows one number per city; not what ``design`` does."""
+    import numpy as np
+
+    from streetlib.quality import STREET_THRESHOLD
+
+    told = asked_shares(tiles, areas, "area")
+    drawn = [float(np.mean(synth.sample(t, n=1, seed=seed + i) > STREET_THRESHOLD)) for i, t in enumerate(tiles)]
+    mean = {a: float(np.mean([d for d, b in zip(drawn, areas) if b == a])) for a in set(areas)}
+    return {id(t): float(np.clip(d * told[id(t)] / max(mean[a], 1e-6), 0.0, 1.0))
+            for t, d, a in zip(tiles, drawn, areas)}
+
+
 class AskedShare:
     """A synthesizer that asks each tile for the street share ``shares[id(tile)]`` (``--street-share``)."""
 
@@ -100,11 +116,12 @@ def main(argv=None) -> int:
     parser.add_argument("--sheet", metavar="PNG", help="with --by-area: a figure (PNG and PDF) of one tile per area "
                         "(the eight areas with the most tiles, the tile nearest the area's median real street length): "
                         "the real streets and each checkpoint's layout, the one the scores read")
-    parser.add_argument("--street-share", choices=("none", "area", "tile"), default="none",
+    parser.add_argument("--street-share", choices=("none", "area", "tile", "allocate"), default="none",
                         help="for models trained with generator.street_share_input: the street share asked of each "
                              "tile: none (the conditions alone, the default), area (the median real share of the "
                              "scored tiles of its area: one number per city, as a designer would set it) or tile (its "
-                             "own real share, an upper bound on what the input can do)")
+                             "own real share, an upper bound on what the input can do) or allocate (the area's number spread over its "
+                             "tiles as a layout told nothing spreads its street, allocated_shares)")
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
@@ -114,11 +131,13 @@ def main(argv=None) -> int:
 
     torch.set_num_threads(args.threads)
     tiles, real, areas = scored_tiles(args.data, args.split, args.tiles, args.seed)
-    shares = None if args.street_share == "none" else asked_shares(tiles, areas, args.street_share)
+    shares = None if args.street_share in ("none", "allocate") else asked_shares(tiles, areas, args.street_share)
     rows = []
     for path in args.checkpoints:
         synth = load_as_asked(path, args.encoder_output_padding)
-        if shares is not None:
+        if args.street_share == "allocate":
+            synth = AskedShare(synth, allocated_shares(synth, tiles, areas, seed=args.seed + 10_000))
+        elif shares is not None:
             synth = AskedShare(synth, shares)
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout,
                              areas=areas if args.by_area else None)

@@ -315,8 +315,10 @@ def check_street_share(synth, street_share: float | None) -> None:
     """Refuse a street share the model cannot take, before anything is computed or written.
 
     ``street_share`` is the share of the region's pixels that should be street, 0..1, for a model
-    trained with ``generator.street_share_input`` (docs/model.md); ``None`` leaves the amount to the
-    conditions. The median real tile holds 0.094 in the suburb of Holly Springs and 0.192 in Geneva.
+    trained with ``generator.street_share_input`` (docs/model.md); a region spreads it as its
+    conditions spread street (:func:`streetlib.regions.allocate_street_share`). ``None`` leaves the
+    amount to the conditions. The median real tile holds 0.094 in the suburb of Holly Springs and
+    0.192 in Geneva.
     """
     if street_share is None:
         return
@@ -369,7 +371,7 @@ def _region_rasters(synth, conditions: RegionConditions, *, n, dropout, where, s
     """:func:`synthesize_region`'s rasters one by one, the conditions encoded once for all of them."""
     check_street_share(synth, street_share)
     from streetlib.nn.autoencoder import SCALE
-    from streetlib.regions import generate_region
+    from streetlib.regions import allocate_street_share, generate_region
 
     step = synth.step_px
     rate = synth.dropout_rate(dropout)
@@ -378,12 +380,15 @@ def _region_rasters(synth, conditions: RegionConditions, *, n, dropout, where, s
         raise StreetlibError(f"core_px must be at least the model's step of {step} px, got {core_px}")
     rows, cols = conditions.shape
     encoded = encode_region(synth, conditions)
+    options = dict(tile_px=synth.profile.tile_size_px, step_px=step, feature_scale=SCALE, rate=rate, where=where,
+                   core_px=core_px, progress=progress)
+    if street_share is not None:  # where the conditions put street, scaled to the share asked (regions.md)
+        untold = generate_region(synth.encoder, synth.generator, encoded, seed=seed, **options)
+        street_share = allocate_street_share(untold, street_share, cell_px=SCALE,
+                                             window_cells=synth.profile.tile_size_px // SCALE, valid=(rows, cols))
     for k in range(n):
-        raster = generate_region(
-            synth.encoder, synth.generator, encoded, tile_px=synth.profile.tile_size_px, step_px=step,
-            feature_scale=SCALE, rate=rate, where=where, seed=seed + k, core_px=core_px, progress=progress,
-            street_share=street_share,
-        )
+        raster = generate_region(synth.encoder, synth.generator, encoded, seed=seed + k, street_share=street_share,
+                                 **options)
         yield raster[:rows, :cols]
 
 

@@ -319,7 +319,7 @@ def generate_region(
     core_px: int = 512,
     progress: bool = False,
     raw: bool = False,
-    street_share: float | None = None,
+    street_share: float | np.ndarray | None = None,
 ) -> np.ndarray:
     """One street raster for an encoded region, computed tile by tile (see the module docstring).
 
@@ -334,8 +334,9 @@ def generate_region(
     rate, where, seed : test-time dropout, as :func:`streetlib.synthesize.synthesize`
     core_px : tile core side in pixels (a multiple of ``step_px``): memory, not the result
     raw : return G's float output instead of the rounded raster
-    street_share : share of the region's pixels that should be street (0..1), for an encoder with
-        ``street_share_input``; ``None``: as much as the conditions say
+    street_share : share of the pixels that should be street (0..1), for an encoder with
+        ``street_share_input``: one for every tile, or a float32 map (H / feature_scale, W / feature_scale)
+        of shares per F_s cell (:func:`allocate_street_share`); ``None``: as much as the conditions say
 
     Returns
     -------
@@ -351,7 +352,11 @@ def generate_region(
         encoder_tiles = tile_windows((height, width), core_px, _ceil_to(encoder.radius_px(), step_px))
         features = None
         for wr, wc, cr, cc in encoder_tiles:
-            f = encoder(x[..., wr, wc]) if street_share is None else encoder(x[..., wr, wc], street_share)
+            share = street_share
+            if isinstance(street_share, np.ndarray):
+                cells = street_share[_scaled(wr, feature_scale), _scaled(wc, feature_scale)]
+                share = torch.from_numpy(np.ascontiguousarray(cells, dtype=np.float32))[None, None].to(x.device)
+            f = encoder(x[..., wr, wc]) if share is None else encoder(x[..., wr, wc], share)
             if features is None:
                 features = f.new_zeros((*f.shape[:2], height // feature_scale, width // feature_scale))
             features[..., _scaled(cr, feature_scale), _scaled(cc, feature_scale)] = f[
@@ -386,6 +391,47 @@ def generate_region(
                 out[cr, cc] = core[0].float().cpu().numpy() if raw else target_to_streets(core)
                 bar.update()
     return out
+
+
+def allocate_street_share(streets: np.ndarray, street_share: float, *, cell_px: int, window_cells: int,
+                          valid: tuple[int, int] | None = None) -> np.ndarray:
+    """A region's street share spread over its cells as a layout spreads its street.
+
+    Asked one share for a whole region, a model told it per tile draws it on every tile alike, on
+    coasts and parks as on housing; spread as a layout drawn told nothing spreads its street, the
+    region keeps the share asked and each part the amount its conditions give it (benchmarks/RESULTS.md,
+    "A region's share spread by its conditions").
+
+    Parameters
+    ----------
+    streets : uint8 (H, W), > 127 street: a layout of the region drawn told nothing; not changed
+    street_share : the share of the region's pixels that should be street, 0..1
+    cell_px : pixels per cell of the map (F_s's cell, 8)
+    window_cells : side of the window, in cells, whose street share each cell takes (a tile)
+    valid : rows and columns of the region proper when ``streets`` is padded (the mean is taken there)
+
+    Returns
+    -------
+    float32 (H / cell_px, W / cell_px) shares in [0, 1] whose mean over the valid cells is
+    ``street_share`` unless cells reach 1; ``street_share`` everywhere where the layout holds no street.
+
+    Examples
+    --------
+    >>> streets = np.zeros((64, 64), np.uint8); streets[:, :8] = 255
+    >>> shares = allocate_street_share(streets, 0.1, cell_px=8, window_cells=2)
+    >>> shares.shape, round(float(shares.mean()), 3), bool(shares[0, 0] > shares[0, 7])
+    ((8, 8), 0.1, True)
+    """
+    from scipy.ndimage import uniform_filter
+
+    rows, cols = streets.shape[0] // cell_px, streets.shape[1] // cell_px
+    cells = (streets[: rows * cell_px, : cols * cell_px] > 127).reshape(rows, cell_px, cols, cell_px).mean(axis=(1, 3))
+    local = uniform_filter(cells, size=window_cells, mode="nearest")
+    vr, vc = valid or streets.shape
+    mean = float(local[: max(1, vr // cell_px), : max(1, vc // cell_px)].mean())
+    if mean <= 0:
+        return np.full((rows, cols), street_share, np.float32)
+    return np.clip(local * (street_share / mean), 0.0, 1.0).astype(np.float32)
 
 
 def _scaled(span: slice, factor: int, origin: int = 0) -> slice:

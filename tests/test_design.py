@@ -337,3 +337,14 @@ def test_the_street_share_is_checked_before_writing_and_the_command_says_what_it
     assert main(["design", "--conditions", str(tmp_path / "cond"), "-n", "1", "--street-share", "0.1",
                  "--out", str(tmp_path / "told"), "--quiet"]) == 0
     assert "street share 0.1 asked" in capsys.readouterr().out
+
+
+def test_the_shipped_model_draws_a_region_the_share_it_is_asked_for(real_region):
+    from streetlib.synthesize import load_synthesizer
+
+    synth = load_synthesizer()
+    drawn = {share: float((synthesize_region(synth, real_region, street_share=share, progress=False)[0] > 127).mean())
+             for share in (0.08, 0.2)}
+    # spread over the region by its conditions, the share asked is the region's (benchmarks/RESULTS.md, "A
+    # region's share spread by its conditions"); the margins are several times what the model misses by
+    assert abs(drawn[0.08] - 0.08) < 0.04 and abs(drawn[0.2] - 0.2) < 0.05 and drawn[0.2] > drawn[0.08] + 0.06

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import torch
 import torch.nn.functional as F
 
 from streetlib.errors import StreetlibError
+from streetlib.nn.autoencoder import STREET_SHARE_SCALE, street_share_channels
 from streetlib.regions import (
+    allocate_street_share,
     cell_totals,
     cells_to_elements,
     local_moments,
@@ -70,3 +73,28 @@ def test_region_dropout_masks_depend_on_region_position_only():
     assert not torch.equal(a, region_uniform(8, 2, shape, (0, 0)))  # another seed
     assert not torch.equal(a, region_uniform(7, 3, shape, (0, 0)))  # another layer
     assert 0.45 < float((a >= 0.5).double().mean()) < 0.55
+
+
+def test_a_region_share_is_spread_where_the_untold_layout_has_street_and_keeps_its_mean():
+    streets = np.zeros((130, 96), np.uint8)
+    streets[:, :16] = 255  # a dense strip on the left, nothing elsewhere; rows past 128 are padding
+    before = streets.copy()
+    shares = allocate_street_share(streets, 0.12, cell_px=8, window_cells=4, valid=(128, 96))
+    assert shares.shape == (16, 12) and shares.dtype == np.float32
+    assert np.array_equal(streets, before)
+    assert shares[:, 0].min() > 0.12 > shares[:, -1].max() >= 0.0
+    assert float(shares.mean()) == pytest.approx(0.12, abs=1e-6)
+    # a layout without street leaves the share asked everywhere; a share that would pass 1 is held at 1
+    assert np.all(allocate_street_share(np.zeros((64, 64), np.uint8), 0.2, cell_px=8, window_cells=2) == np.float32(0.2))
+    assert allocate_street_share(streets, 0.9, cell_px=8, window_cells=4).max() == 1.0
+
+
+def test_a_street_share_map_reaches_the_share_channels_cell_by_cell():
+    like = torch.zeros(2, 16, 4, 4)
+    shares = torch.linspace(0.0, 0.3, 16).reshape(1, 1, 4, 4)
+    channels = street_share_channels(shares, like)
+    assert channels.shape == (2, 2, 4, 4)
+    assert torch.allclose(channels[1, 0], shares[0, 0] / STREET_SHARE_SCALE) and bool((channels[:, 1] == 1).all())
+    for bad, message in ((torch.zeros(1, 1, 3, 4), "must be"), (torch.full((1, 1, 4, 4), 1.5), "0..1")):
+        with pytest.raises(StreetlibError, match=message):
+            street_share_channels(bad, like)

@@ -86,13 +86,15 @@ STREET_SHARE_SCALE = 0.25
 
 
 def street_share_channels(street_share: torch.Tensor | None, like: torch.Tensor) -> torch.Tensor:
-    """Two constant channels over ``like``'s cells: the street share asked for (over
+    """Two channels over ``like``'s cells: the street share asked for (over
     :data:`STREET_SHARE_SCALE`) and whether one is asked for (1) or left to G (0, the value then 0).
 
     Parameters
     ----------
     street_share : (B,) float, the share of a tile's pixels that should be street (0..1), NaN
-        where none is asked for, or one share (a float) for every tile; ``None``: none for any tile
+        where none is asked for, or one share (a float) for every tile; or a map of shares per cell,
+        (B or 1, 1, h, w), every cell asked (a region's share spread as its conditions spread street,
+        :func:`streetlib.regions.allocate_street_share`); ``None``: none for any tile
     like : (B, C, h, w) tensor whose batch size, cells, dtype and device the channels take
 
     Returns
@@ -107,6 +109,13 @@ def street_share_channels(street_share: torch.Tensor | None, like: torch.Tensor)
     ((2, 2, 4, 4), [0.4, 1.0], [0.0, 0.0])
     """
     b, _, h, w = like.shape
+    if isinstance(street_share, torch.Tensor) and street_share.dim() == 4:
+        if street_share.shape[1:] != (1, h, w) or street_share.shape[0] not in (1, b):
+            raise StreetlibError(f"a street share map must be (B or 1, 1, {h}, {w}), got {tuple(street_share.shape)}")
+        if bool(((street_share < 0) | (street_share > 1) | torch.isnan(street_share)).any()):
+            raise StreetlibError("a street share map must hold shares of the pixels, 0..1, in every cell")
+        value = (street_share / STREET_SHARE_SCALE).expand(b, 1, h, w)
+        return torch.cat([value, torch.ones_like(value)], dim=1).to(device=like.device, dtype=like.dtype)
     if street_share is None:
         street_share = torch.full((b,), float("nan"))
     share = torch.as_tensor(street_share, dtype=torch.float32, device=like.device).reshape(-1)
