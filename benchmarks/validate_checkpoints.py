@@ -68,8 +68,9 @@ def asked_shares(tiles, areas, how: str) -> dict[int, float]:
 def allocated_shares(synth, tiles, areas, seed: int = 0) -> dict[int, float]:
     """The per-city street share spread over a city's tiles as the conditions spread it (``--street-share
     allocate``): each tile asked its share of a layout drawn told nothing, scaled so that the city's tiles
-    ask, on average, the median real share of that city's tiles (the one number of ``area``). A benchmark of
-    what a share per zone would give a designer who knows one number per city; not what ``design`` does."""
+    ask, on average, the median real share of that city's tiles (the one number of ``area``). The per-tile
+    form, on tiles that do not touch, of what ``design --street-share`` does over a region
+    (:func:`streetlib.regions.allocate_street_share`, per 40 m cell over a sliding tile window)."""
     import numpy as np
 
     from streetlib.quality import STREET_THRESHOLD
