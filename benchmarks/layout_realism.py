@@ -68,7 +68,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from condition_response import uniform_tile  # noqa: E402
 from sample_quality import disjoint_tiles  # noqa: E402
-from validate_checkpoints import add_encoder_padding_flag, allocated_shares, asked_shares, load_as_asked  # noqa: E402
+from validate_checkpoints import add_encoder_padding_flag, add_street_share_flags, as_asked, load_as_asked  # noqa: E402
 
 from streetlib.legend import COMMERCIAL, RESIDENTIAL  # noqa: E402
 
@@ -188,13 +188,13 @@ def window_agreement(raster: np.ndarray, window_px: int) -> float:
 
 
 def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, region_px: int = 0,
-             erase_landuse: bool = False, where: str = "all", shares: dict[int, float] | None = None) -> dict[str, float]:
+             erase_landuse: bool = False, where: str = "all") -> dict[str, float]:
     """One model on the tiles (and on uniform tiles): the summary, agreement and uniform-tile numbers.
 
     ``erase_landuse``: G sees each tile's land use erased as training's ``loader.landuse_dropout``
     erases it (a city nobody mapped, with its population); the layouts are scored against the real tile.
-    ``shares``: the street share asked of each real tile (by ``id``, ``--street-share``); uniform tiles
-    and the region are asked nothing."""
+    ``synth`` asks each tile the street share ``--street-share`` names (:func:`validate_checkpoints.as_asked`);
+    the region is asked nothing."""
     from tqdm.auto import tqdm
 
     from streetlib.train.data import erase_landuse as erase
@@ -202,8 +202,7 @@ def evaluate(synth, tiles, *, samples: int, dropout: float | None, seed: int, re
     rows, agreement, chance = [], [], []
     for i, tile in enumerate(tqdm(tiles, desc="layouts", unit="tile", leave=False)):
         seen = dataclasses.replace(tile, landuse=erase(tile.landuse, tile.population)) if erase_landuse else tile
-        rasters = synth.sample(seen, n=samples, dropout=dropout, where=where, seed=seed + i,
-                               street_share=None if shares is None else shares[id(tile)])
+        rasters = synth.sample(seen, n=samples, dropout=dropout, where=where, seed=seed + i)
         rows += [dict(tile_row(r, tile), tile=i) for r in rasters]
         if samples >= 2:
             agreement.append(pair_agreement(rasters[0], rasters[1]))
@@ -296,11 +295,7 @@ def main(argv=None) -> int:
     parser.add_argument("--erase-landuse", action="store_true",
                         help="G sees every populated tile's land use erased but water and parkland (as "
                              "loader.landuse_dropout trains it): a mapped area seen as an unmapped city would be")
-    parser.add_argument("--street-share", choices=("none", "area", "allocate"), default="none",
-                        help="for models trained with generator.street_share_input: ask each real tile for the median "
-                             "street share of its area's scored tiles (one number per city), or that number spread "
-                             "over the area's tiles as a layout told nothing spreads its street (allocate); uniform "
-                             "tiles are asked nothing")
+    add_street_share_flags(parser)
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args(argv)
     if args.dropout_where != "all" and args.region_km > 0:
@@ -316,7 +311,6 @@ def main(argv=None) -> int:
     ids = spread(ids, args.tiles)
     tiles = [read_tile(args.data, i, manifest) for i in ids]
     areas = tile_areas(manifest, ids)
-    shares = None if args.street_share in ("none", "allocate") else asked_shares(tiles, areas, args.street_share)
     real_rows = [tile_row(t.streets, t) for t in tiles]
     real = summary(real_rows)
     residential = [t.streets for t in tiles if np.mean(t.landuse == RESIDENTIAL) >= RESIDENTIAL_TILE_SHARE][:8]
@@ -326,13 +320,12 @@ def main(argv=None) -> int:
     real["uniform_region_window_agreement"] = real["uniform_seed_agreement"]
     results = {"real": real}
     for checkpoint in args.checkpoint:
-        synth = load_as_asked(checkpoint, args.encoder_output_padding)
+        synth = as_asked(load_as_asked(checkpoint, args.encoder_output_padding), tiles, areas, args.street_share,
+                         seed=args.seed + 10_000, fit=args.street_share_fit)
         tile_px = synth.profile.tile_size_px
         region_px = max(2, round(args.region_km * 1000 / REGION_RESOLUTION_M / tile_px)) * tile_px if args.region_km > 0 else 0
-        asked = allocated_shares(synth, tiles, areas, seed=args.seed + 10_000) if args.street_share == "allocate" else shares
         results[checkpoint] = evaluate(synth, tiles, samples=args.samples, dropout=args.dropout, seed=args.seed,
-                                       region_px=region_px, erase_landuse=args.erase_landuse, where=args.dropout_where,
-                                       shares=asked)
+                                       region_px=region_px, erase_landuse=args.erase_landuse, where=args.dropout_where)
     regions = {name: r.pop("uniform_region") for name, r in results.items() if "uniform_region" in r}
     rows = {name: r.pop("rows") for name, r in results.items() if "rows" in r}
     if args.region_figure and regions:

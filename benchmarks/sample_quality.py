@@ -35,7 +35,9 @@ the average); ``--threshold`` binarizes them at another grey level than 127;
 trained with ``generator.street_share_input``, asks each tile for the median real street share of
 its area's scored tiles (one number per city, what a designer would give; the default asks nothing),
 ``--street-share allocate`` that number spread over the area's tiles as a layout told nothing
-spreads its street (``validate_checkpoints.allocated_shares``).
+spreads its street (``validate_checkpoints.allocated_shares``), ``fit`` the share the street-share
+fit gives each tile's conditions (:mod:`streetlib.amount`) and ``fit-spread`` the area's number spread
+as the fit spreads it (``validate_checkpoints.as_asked``).
 
 Also measures diversity: mean pairwise pixel disagreement of 8 samples per
 tile for each dropout rate, in all / structure / texture blocks.
@@ -61,7 +63,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from validate_checkpoints import allocated_shares, asked_shares  # noqa: E402
+from validate_checkpoints import add_street_share_flags, as_asked  # noqa: E402
 
 from streetlib.quality import condition_shares, land_use_street_pixels  # noqa: E402
 
@@ -218,10 +220,7 @@ def main(argv=None) -> int:
                              "or design (also bridge pieces, as streetlib design does)")
     parser.add_argument("--threshold", type=float, default=127,
                         help="extraction threshold for the synthesized rasters (the others are 0/255)")
-    parser.add_argument("--street-share", choices=("none", "area", "allocate"), default="none",
-                        help="for models trained with generator.street_share_input: ask each tile for the median "
-                             "street share of its area's scored tiles (one number per city), or that number spread "
-                             "over the area's tiles as a layout told nothing spreads its street (allocate)")
+    add_street_share_flags(parser)
     parser.add_argument("--out", help="directory for the tables (JSON + CSV) and a figure")
     args = parser.parse_args(argv)
 
@@ -243,12 +242,10 @@ def main(argv=None) -> int:
     if args.disjoint:
         held_ids = disjoint_tiles(manifest, held_ids)
     held_out = [read_tile(data, t, manifest) for t in held_ids]
-    shares = None
     if args.street_share != "none":
         check_street_share(synth, 0.0)
-        areas = tile_areas(manifest, held_ids)
-        shares = (allocated_shares(synth, held_out, areas, seed=args.seed + 10_000) if args.street_share == "allocate"
-                  else asked_shares(held_out, areas, args.street_share))
+        synth = as_asked(synth, held_out, tile_areas(manifest, held_ids), args.street_share, seed=args.seed + 10_000,
+                         fit=args.street_share_fit)
     train_ids = tile_ids(manifest, "train")
     size = manifest["tile_size_px"]
     area_km2 = (size * manifest["resolution_m"] / 1000.0) ** 2
@@ -257,8 +254,7 @@ def main(argv=None) -> int:
     rows: dict[str, list[dict]] = {"real": [], **{name: [] for name in SETS}}
     for i, tile in enumerate(tqdm(held_out, desc="real + synthesized", unit="tile")):
         rows["real"].append(metrics_of(tile.streets, tile, args.seed + i, area_km2))
-        samples = synth.sample(tile, n=args.samples, dropout=args.dropout, where=args.where, seed=args.seed + i,
-                               street_share=None if shares is None else shares[id(tile)])
+        samples = synth.sample(tile, n=args.samples, dropout=args.dropout, where=args.where, seed=args.seed + i)
         for sample in samples:
             rows["synthesized"].append(metrics_of(sample, tile, args.seed + i, area_km2, args.repair, args.threshold))
         other = read_tile(data, train_ids[int(rng.integers(len(train_ids)))], manifest)

@@ -14,9 +14,14 @@ A linear map is a lower bound on what a reader of the tile can know, but it is t
 designer can check: a fit that puts a sparse suburb at twice its street says the conditions, as
 the data give them, do not carry the amount, and the user has to.
 
+``--write JSON`` keeps the fit on the training tiles (:func:`write_fit`) for
+``validate_checkpoints.py --street-share fit|fit-spread --street-share-fit JSON``, which asks a model
+told the amount each tile's fitted share.
+
 Usage::
 
-    .venv/bin/python benchmarks/street_share_from_conditions.py --data data/world_model --tiles 3000
+    .venv/bin/python benchmarks/street_share_from_conditions.py --data data/world_model --tiles 3000 \
+        [--write runs/bench/street_share_fit.json]
 """
 
 from __future__ import annotations
@@ -64,6 +69,26 @@ def fitted(weights: np.ndarray, features: np.ndarray) -> np.ndarray:
     return np.clip(np.c_[np.ones(len(features)), features] @ weights, 0.0, 1.0)
 
 
+def write_fit(weights: np.ndarray, path: str) -> None:
+    """``fit``'s weights as JSON, the features named, written atomically."""
+    import json
+
+    from streetlib.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps({"features": ["intercept", *FEATURES], "weights": [float(w) for w in weights]}, indent=1))
+
+
+def read_fit(path: str) -> np.ndarray:
+    """The weights :func:`write_fit` wrote, refused if they were fitted on other features."""
+    import json
+
+    record = json.loads(Path(path).read_text())
+    if record["features"] != ["intercept", *FEATURES]:
+        raise SystemExit(f"{path} was fitted on other features; write it again with --write")
+    return np.array(record["weights"])
+
+
 def read_split(data: str, split: str, n: int, manifest) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(features (N, F), street shares (N,), area names (N,)) of ``n`` tiles spread over ``split``."""
     from tqdm.auto import tqdm
@@ -84,6 +109,7 @@ def main(argv=None) -> int:
     parser.add_argument("--data", required=True)
     parser.add_argument("--tiles", type=int, default=3000, help="training tiles, spread evenly")
     parser.add_argument("--val-tiles", type=int, default=698, help="validation tiles, spread evenly")
+    parser.add_argument("--write", metavar="JSON", help="keep the fit on the training tiles there")
     args = parser.parse_args(argv)
 
     from streetlib.tileset import load_manifest
@@ -94,6 +120,8 @@ def main(argv=None) -> int:
     weights = fit(x_train, y_train)
     residual = y_train - fitted(weights, x_train)
     print(f"{len(y_train)} training tiles, R² of the fit {1 - residual.var() / y_train.var():.3f}\n")
+    if args.write:
+        write_fit(weights, args.write)
 
     print("| area | tiles | real share (median) | fitted (median) | fitted / real | Pearson, tile by tile |")
     print("| --- | ---: | ---: | ---: | ---: | ---: |")

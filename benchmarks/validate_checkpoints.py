@@ -17,6 +17,8 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
@@ -54,8 +56,6 @@ def scored_tiles(data: str, split: str, n: int, seed: int):
 def asked_shares(tiles, areas, how: str) -> dict[int, float]:
     """The street share to ask of each tile (by ``id``): its real one (``tile``), or the median of
     its area's (``area``); shares are of the tile's pixels that are street (as scoring thresholds them)."""
-    import numpy as np
-
     from streetlib.quality import STREET_THRESHOLD
 
     own = [float(np.mean(t.streets > STREET_THRESHOLD)) for t in tiles]
@@ -71,8 +71,6 @@ def allocated_shares(synth, tiles, areas, seed: int = 0) -> dict[int, float]:
     ask, on average, the median real share of that city's tiles (the one number of ``area``). The per-tile
     form, on tiles that do not touch, of what ``design --street-share`` does over a region
     (:func:`streetlib.regions.allocate_street_share`, per 40 m cell over a sliding tile window)."""
-    import numpy as np
-
     from streetlib.quality import STREET_THRESHOLD
 
     told = asked_shares(tiles, areas, "area")
@@ -83,16 +81,78 @@ def allocated_shares(synth, tiles, areas, seed: int = 0) -> dict[int, float]:
 
 
 class AskedShare:
-    """A synthesizer that asks each tile for the street share ``shares[id(tile)]`` (``--street-share``)."""
+    """A synthesizer that asks each tile for the street share ``shares[id(tile)]``, and tiles it has no
+    share for (uniform tiles) for nothing."""
 
     def __init__(self, synth, shares: dict[int, float]):
         self.synth, self.shares = synth, shares
 
     def sample(self, tile, **kwargs):
-        return self.synth.sample(tile, street_share=self.shares[id(tile)], **kwargs)
+        kwargs.pop("street_share", None)
+        return self.synth.sample(tile, street_share=self.shares.get(id(tile)), **kwargs)
 
     def __getattr__(self, name):
         return getattr(self.synth, name)
+
+
+class FitAsked(AskedShare):
+    """A synthesizer that asks every tile, real or uniform, the share a least-squares fit of the street share
+    on the conditions gives its own conditions (``street_share_from_conditions.py``), times
+    ``factors[id(tile)]`` where one is given."""
+
+    def __init__(self, synth, weights: np.ndarray, factors: dict[int, float] | None = None):
+        self.synth, self.weights, self.factors = synth, weights, factors or {}
+
+    def share(self, tile) -> float:
+        from street_share_from_conditions import fitted, tile_features
+
+        bands = tile if isinstance(tile, dict) else vars(tile)
+        guess = float(fitted(self.weights, tile_features(bands["landuse"], bands["population"], bands["elevation"])[None])[0])
+        return float(np.clip(guess * self.factors.get(id(tile), 1.0), 0.0, 1.0))
+
+    def sample(self, tile, **kwargs):
+        kwargs.pop("street_share", None)
+        return self.synth.sample(tile, street_share=self.share(tile), **kwargs)
+
+
+#: what ``--street-share`` may ask of each tile
+STREET_SHARE_CHOICES = ("none", "area", "tile", "allocate", "fit", "fit-spread")
+STREET_SHARE_HELP = (
+    "for models trained with generator.street_share_input, the street share asked of each tile: none (the "
+    "conditions alone, the default), area (the median real share of the scored tiles of its area: one number "
+    "per city, as a designer would set it), tile (its own real share, an upper bound on what the input can do), "
+    "allocate (the area's number spread over its tiles as a layout told nothing spreads its street), fit (the "
+    "share a least-squares fit on the conditions gives the tile, uniform tiles too: --street-share-fit) or "
+    "fit-spread (the area's number spread over its tiles as that fit spreads it)")
+
+
+def add_street_share_flags(parser: argparse.ArgumentParser) -> None:
+    """``--street-share`` and ``--street-share-fit``, for every benchmark that asks a model the amount."""
+    parser.add_argument("--street-share", choices=STREET_SHARE_CHOICES, default="none", help=STREET_SHARE_HELP)
+    parser.add_argument("--street-share-fit", metavar="JSON",
+                        help="with fit and fit-spread: the fit street_share_from_conditions.py --write kept")
+
+
+def as_asked(synth, tiles, areas, how: str, seed: int = 0, fit: str | None = None):
+    """``synth``, wrapped to ask each of ``tiles`` the street share ``--street-share how`` names (``fit``:
+    the ``--street-share-fit`` file)."""
+    if how == "none":
+        return synth
+    if how in ("area", "tile"):
+        return AskedShare(synth, asked_shares(tiles, areas, how))
+    if how == "allocate":
+        return AskedShare(synth, allocated_shares(synth, tiles, areas, seed=seed))
+    from street_share_from_conditions import read_fit
+
+    if fit is None:
+        raise SystemExit(f"--street-share {how} needs --street-share-fit (street_share_from_conditions.py --write)")
+    fitted = FitAsked(synth, read_fit(fit))
+    if how == "fit":
+        return fitted
+    told = asked_shares(tiles, areas, "area")
+    guess = [fitted.share(t) for t in tiles]
+    mean = {a: float(np.mean([g for g, b in zip(guess, areas) if b == a])) for a in set(areas)}
+    return FitAsked(synth, fitted.weights, {id(t): told[id(t)] / max(mean[a], 1e-6) for t, a in zip(tiles, areas)})
 
 
 def main(argv=None) -> int:
@@ -117,12 +177,7 @@ def main(argv=None) -> int:
     parser.add_argument("--sheet", metavar="PNG", help="with --by-area: a figure (PNG and PDF) of one tile per area "
                         "(the eight areas with the most tiles, the tile nearest the area's median real street length): "
                         "the real streets and each checkpoint's layout, the one the scores read")
-    parser.add_argument("--street-share", choices=("none", "area", "tile", "allocate"), default="none",
-                        help="for models trained with generator.street_share_input: the street share asked of each "
-                             "tile: none (the conditions alone, the default), area (the median real share of the "
-                             "scored tiles of its area: one number per city, as a designer would set it) or tile (its "
-                             "own real share, an upper bound on what the input can do) or allocate (the area's number spread over its "
-                             "tiles as a layout told nothing spreads its street, allocated_shares)")
+    add_street_share_flags(parser)
     add_encoder_padding_flag(parser)
     args = parser.parse_args(argv)
 
@@ -132,14 +187,10 @@ def main(argv=None) -> int:
 
     torch.set_num_threads(args.threads)
     tiles, real, areas = scored_tiles(args.data, args.split, args.tiles, args.seed)
-    shares = None if args.street_share in ("none", "allocate") else asked_shares(tiles, areas, args.street_share)
     rows = []
     for path in args.checkpoints:
-        synth = load_as_asked(path, args.encoder_output_padding)
-        if args.street_share == "allocate":
-            synth = AskedShare(synth, allocated_shares(synth, tiles, areas, seed=args.seed + 10_000))
-        elif shares is not None:
-            synth = AskedShare(synth, shares)
+        synth = as_asked(load_as_asked(path, args.encoder_output_padding), tiles, areas, args.street_share,
+                         seed=args.seed + 10_000, fit=args.street_share_fit)
         s = validation_score(synth, tiles, seed=args.seed, real_rows=real, dropout=args.dropout,
                              areas=areas if args.by_area else None)
         rows.append((path, synth, s))
@@ -173,7 +224,6 @@ def print_by_statistic(rows, real) -> None:
 
     A tile's thirds are by its real street length; each model's layout of a tile is compared with
     that tile's real one (one layout per tile, in the same order as ``real``)."""
-    import numpy as np
     from scipy.stats import spearmanr
 
     from streetlib.metrics import PAPER_METRICS, PAPER_SYMBOLS
@@ -195,8 +245,6 @@ def print_by_statistic(rows, real) -> None:
 def print_by_area(rows, real, areas) -> None:
     """Junctions and street length per tile over the real, the validation score, and the share of
     tiles without a junction, over all tiles and area by area (most tiles first), one layout per tile."""
-    import numpy as np
-
     from streetlib.quality import junction_free_share
 
     names = areas_by_size(areas)
@@ -237,8 +285,6 @@ def label(path: str) -> str:
 
 def area_sheet(rows, tiles, real, areas, seed: int, out: str) -> list[Path]:
     """One tile per area, real streets beside each checkpoint's layout (drawn with the scores' seeds)."""
-    import numpy as np
-
     from streetlib.plot import plot_sample_rows, save_figure
 
     length = np.array([r["total_street_length_m"] for r in real])
