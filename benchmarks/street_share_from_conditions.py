@@ -6,6 +6,7 @@ This asks whether any reader of the conditions could have known: per tile, the s
 that are street (> ``STREET_THRESHOLD``) is fitted by least squares on what the conditions hold
 (log of the mean population density and whether it is known at all, the share of each land-use
 class, log of the elevation's spread), on ``--tiles`` training tiles. Reported: R² on those tiles;
+the R² without the population features and with land use alone (what the band adds to the rest);
 per validation area, the median real share against the median fitted; and, leaving each training
 area out of the fit in turn, the same for it, with the median |log ratio| of the fitted median to
 the real over the areas beside that of one constant (the training tiles' median share) for all.
@@ -119,7 +120,12 @@ def main(argv=None) -> int:
     x_val, y_val, a_val = read_split(args.data, "val", args.val_tiles, manifest)
     weights = fit(x_train, y_train)
     residual = y_train - fitted(weights, x_train)
-    print(f"{len(y_train)} training tiles, R² of the fit {1 - residual.var() / y_train.var():.3f}\n")
+    print(f"{len(y_train)} training tiles, R² of the fit {1 - residual.var() / y_train.var():.3f}")
+    # what the population band adds to the rest: the same fit without its two features
+    rest = x_train[:, 2:]
+    residual_rest = y_train - fitted(fit(rest, y_train), rest)
+    print(f"without the population features {1 - residual_rest.var() / y_train.var():.3f}; land use alone "
+          f"{1 - (y_train - fitted(fit(rest[:, :-1], y_train), rest[:, :-1])).var() / y_train.var():.3f}\n")
     if args.write:
         write_fit(weights, args.write)
 
