@@ -70,6 +70,12 @@ def fitted(weights: np.ndarray, features: np.ndarray) -> np.ndarray:
     return np.clip(np.c_[np.ones(len(features)), features] @ weights, 0.0, 1.0)
 
 
+def explained(features: np.ndarray, shares: np.ndarray) -> float:
+    """R² of ``fit`` on ``features``, on the tiles it was fitted to."""
+    residual = shares - fitted(fit(features, shares), features)
+    return float(1 - residual.var() / shares.var())
+
+
 def write_fit(weights: np.ndarray, path: str) -> None:
     """``fit``'s weights as JSON, the features named, written atomically."""
     import json
@@ -119,13 +125,11 @@ def main(argv=None) -> int:
     x_train, y_train, a_train = read_split(args.data, "train", args.tiles, manifest)
     x_val, y_val, a_val = read_split(args.data, "val", args.val_tiles, manifest)
     weights = fit(x_train, y_train)
-    residual = y_train - fitted(weights, x_train)
-    print(f"{len(y_train)} training tiles, R² of the fit {1 - residual.var() / y_train.var():.3f}")
+    print(f"{len(y_train)} training tiles, R² of the fit {explained(x_train, y_train):.3f}")
     # what the population band adds to the rest: the same fit without its two features
     rest = x_train[:, 2:]
-    residual_rest = y_train - fitted(fit(rest, y_train), rest)
-    print(f"without the population features {1 - residual_rest.var() / y_train.var():.3f}; land use alone "
-          f"{1 - (y_train - fitted(fit(rest[:, :-1], y_train), rest[:, :-1])).var() / y_train.var():.3f}\n")
+    print(f"without the population features {explained(rest, y_train):.3f}; land use alone "
+          f"{explained(rest[:, :-1], y_train):.3f}\n")
     if args.write:
         write_fit(weights, args.write)
 
